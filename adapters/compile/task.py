@@ -1,0 +1,134 @@
+"""One CompILE episode being played: the true grid, what the agent has seen, and its moves."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from adapters.compile.episodes import Episode
+from film_pip.grid import Cell, canonical_path, compass_direction, in_grid, step_cell
+from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, PlanRequest
+
+
+class CompileTask:
+    """The world's rules (DESIGN.md 6.1).
+
+    A move into an obstacle or off the grid is refused: the agent stays and a collision is
+    counted, which fails the episode. Entering the target cell ends the episode at once.
+    """
+
+    def __init__(self, episode: Episode):
+        self.episode = episode
+        self.shape: tuple[int, int] = tuple(episode.size)  # type: ignore[assignment]
+        self.obstacles = np.zeros(self.shape, dtype=bool)
+        for cell in episode.obstacles:
+            self.obstacles[tuple(cell)] = True
+        self.objects: dict[Cell, str] = {tuple(o.cell): o.name for o in episode.objects}  # type: ignore[misc]
+        self.target_cell: Cell = episode.object_cell(episode.target)
+        self.reference_cell: Cell | None = (
+            episode.object_cell(episode.reference) if episode.reference else None
+        )
+        self.label_names = list(SPECIAL_LABELS) + [o.name for o in episode.objects
+                                                   if o.name not in SPECIAL_LABELS]
+        self.agent: Cell = tuple(episode.agent)  # type: ignore[assignment]
+        self.trajectory: list[Cell] = [self.agent]
+        self.steps = 0
+        self.collisions = 0
+        self.observed = np.zeros(self.shape, dtype=bool)
+        if episode.view_radius is None:
+            self.observed[:] = True
+        else:
+            self._reveal(self.agent)
+        self.terminated = self.agent == self.target_cell
+        self.truncated = False
+
+    # -- observation -------------------------------------------------------------------------
+    def _reveal(self, cell: Cell) -> np.ndarray:
+        r = self.episode.view_radius or max(self.shape)
+        window = np.zeros(self.shape, dtype=bool)
+        window[max(0, cell[0] - r): cell[0] + r + 1, max(0, cell[1] - r): cell[1] + r + 1] = True
+        new = window & ~self.observed
+        self.observed |= window
+        return new
+
+    def labels(self) -> np.ndarray:
+        """(H, W) ids into ``label_names``: what the agent knows, unobserved cells as unknown."""
+        ids = {n: i for i, n in enumerate(self.label_names)}
+        grid = np.full(self.shape, ids[FREE], dtype=np.int64)
+        grid[self.obstacles] = ids[OBSTACLE]
+        for cell, name in self.objects.items():
+            grid[cell] = ids[name]
+        grid[self.agent] = ids[AGENT]
+        grid[~self.observed] = ids[UNKNOWN]
+        return grid
+
+    def true_labels(self) -> np.ndarray:
+        saved, self.observed = self.observed, np.ones(self.shape, dtype=bool)
+        try:
+            return self.labels()
+        finally:
+            self.observed = saved
+
+    @property
+    def target_seen(self) -> bool:
+        return bool(self.observed[self.target_cell])
+
+    def goal_hints(self) -> dict:
+        hints = {"target": self.episode.target}
+        if self.episode.reference:
+            hints["reference"] = self.episode.reference
+            hints["direction"] = compass_direction(self.reference_cell, self.target_cell)  # type: ignore[arg-type]
+        return hints
+
+    def plan_request(self, previous=None) -> PlanRequest:
+        return PlanRequest(
+            labels=self.labels(), label_names=self.label_names,
+            passable=~(self.obstacles & self.observed), agent=self.agent,
+            instruction=self.episode.instruction, observed=self.observed.copy(),
+            goal_hints=self.goal_hints(), previous=previous,
+            privileged={"passable": ~self.obstacles, "target_cell": self.target_cell},
+        )
+
+    # -- dynamics ----------------------------------------------------------------------------
+    @property
+    def done(self) -> bool:
+        return self.terminated or self.truncated
+
+    @property
+    def success(self) -> bool:
+        return self.terminated and self.collisions == 0
+
+    def is_known_blocked(self, cell: Cell) -> bool:
+        return not in_grid(cell, self.shape) or bool(self.observed[cell] and self.obstacles[cell])
+
+    def step(self, action: int) -> dict:
+        """Apply one move; returns what it revealed that matters for replanning."""
+        nxt = step_cell(self.agent, int(action))
+        revealed = np.zeros(self.shape, dtype=bool)
+        if not in_grid(nxt, self.shape) or self.obstacles[nxt]:
+            self.collisions += 1
+        else:
+            self.agent = nxt
+            if self.episode.view_radius is not None:
+                revealed = self._reveal(nxt)
+        self.steps += 1
+        self.trajectory.append(self.agent)
+        if self.agent == self.target_cell:
+            self.terminated = True
+        elif self.steps >= self.episode.max_steps:
+            self.truncated = True
+        return {
+            "target_revealed": bool(revealed[self.target_cell]),
+            "obstacles_revealed": revealed & self.obstacles,
+        }
+
+    # -- expert ------------------------------------------------------------------------------
+    def expert_path(self) -> list[Cell] | None:
+        """The shortest route, via the reference first in P-MO2G, over the true map."""
+        free = ~self.obstacles
+        if self.reference_cell is None:
+            return canonical_path(free, tuple(self.episode.agent), self.target_cell)  # type: ignore[arg-type]
+        first = canonical_path(free, tuple(self.episode.agent), self.reference_cell)  # type: ignore[arg-type]
+        second = canonical_path(free, self.reference_cell, self.target_cell)
+        if first is None or second is None:
+            return None
+        return first + second[1:]

@@ -1,0 +1,111 @@
+"""The CompILE world as a film-pip world entry: episodes, training data and evaluation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from adapters.compile.episodes import Episode, EpisodeError, read_episodes
+from adapters.compile.generator import VOCABULARY, generate_episodes
+from adapters.compile.task import CompileTask
+from film_pip.config import DataConfig, TypedConfig
+from film_pip.data import DatasetBuilder, PlanDataset
+from film_pip.grid import move_action
+from film_pip.types import SPECIAL_LABELS
+
+
+class CompileWorldConfig(TypedConfig):
+    type: Literal["compile"] = "compile"
+    setting: Literal["mo1g", "p-mo2g"] = "mo1g"
+    size: tuple[int, int] = (16, 16)
+    vocabulary: list[str] = Field(default_factory=lambda: list(VOCABULARY))
+    obstacles_first: bool = Field(True, description="False = the authors' easier generator")
+    view_radius: int = Field(6, ge=1, description="P-MO2G's Chebyshev view radius")
+    max_steps: int = Field(64, ge=1)
+    goal_sigma: float = Field(1.5, ge=0, description="belief blob width while the target is unseen")
+
+
+def gaussian_blob(shape: tuple[int, int], center: tuple[int, int], sigma: float) -> np.ndarray:
+    rows = np.arange(shape[0])[:, None]
+    cols = np.arange(shape[1])[None, :]
+    d2 = (rows - center[0]) ** 2 + (cols - center[1]) ** 2
+    return np.exp(-d2 / (2 * sigma * sigma)) if sigma > 0 else (d2 == 0).astype(float)
+
+
+class CompileWorld:
+    config_class = CompileWorldConfig
+    name = "compile"
+
+    def __init__(self, config: CompileWorldConfig | None = None):
+        self.config = config or CompileWorldConfig()
+
+    def generate(self, n: int, seed: int, phrasings: str = "canonical") -> list[Episode]:
+        c = self.config
+        return generate_episodes(c.setting, n, seed, size=tuple(c.size), vocabulary=c.vocabulary,
+                                 phrasings=phrasings, obstacles_first=c.obstacles_first,
+                                 view_radius=c.view_radius, max_steps=c.max_steps)
+
+    def make_task(self, episode: Episode) -> CompileTask:
+        return CompileTask(episode)
+
+    def vocabulary(self) -> list[str]:
+        return list(SPECIAL_LABELS) + list(self.config.vocabulary)
+
+    def training_set(self, data: DataConfig, log=print) -> PlanDataset:
+        """Expert states: the agent at points along the expert path, the rest of it as target."""
+        if data.episodes_file:
+            episodes = []
+            for item in read_episodes(data.episodes_file):
+                if isinstance(item, EpisodeError):
+                    log(f"skipped: {item}")
+                else:
+                    episodes.append(item)
+        else:
+            episodes = self.generate(data.episodes, data.seed, data.phrasings)
+        rng = np.random.default_rng(data.seed + 7)
+        builder = DatasetBuilder(self.vocabulary())
+        for ep in episodes:
+            self.add_expert_states(builder, ep, rng, data.states_per_episode)
+        return builder.build()
+
+    def add_expert_states(self, builder: DatasetBuilder, ep: Episode, rng: np.random.Generator,
+                          states: int) -> None:
+        task = CompileTask(ep)
+        path = task.expert_path()
+        if path is None or len(path) < 2:
+            return
+        last = len(path) - 2  # the final state still has one move to make
+        picks = {0} | {int(k) for k in rng.integers(0, last + 1, size=max(0, states - 1))}
+        for k in range(last + 1):
+            if k in picks:
+                builder.add(task.labels(), task.label_names, ep.instruction,
+                            self._path_target(path[k:]), self._goal_target(task))
+            if k < last:
+                task.step(move_action(path[k], path[k + 1]))
+
+    def _path_target(self, cells) -> np.ndarray:
+        target = np.zeros(tuple(self.config.size), dtype=np.uint8)
+        for cell in cells:
+            target[cell] = 1
+        return target
+
+    def _goal_target(self, task: CompileTask) -> np.ndarray:
+        if task.target_seen:
+            return gaussian_blob(task.shape, task.target_cell, 0)
+        return gaussian_blob(task.shape, task.target_cell, self.config.goal_sigma)
+
+    def read(self, path: str | Path):
+        return read_episodes(path)
+
+    def evaluate(self, planner, items, otf, **kwargs) -> dict:
+        from adapters.compile.evaluate import evaluate
+        return evaluate(planner, items, otf, **kwargs)
+
+    def quick_eval(self, planner, n: int, seed: int, otf) -> dict:
+        """Executed SR on n fresh held-out episodes, for learning curves."""
+        from adapters.compile.evaluate import evaluate
+        s = evaluate(planner, self.generate(n, seed, "canonical"), otf, batch_size=n, progress=False)
+        return {"executed_sr": round(s["executed_sr"], 2), "path_f1": round(s["path_f1"], 2)}

@@ -1,0 +1,197 @@
+"""CompILE benchmarks: the Table 2 and Table 5 analogs, held-out phrasings, and speed.
+
+Each run writes its figures to ``benchmarks/results/<name>.json`` (with the command and machine);
+``python benchmarks/render_results.py`` turns them into ``benchmarks/RESULTS.md``.
+
+    python benchmarks/compile_bench.py table2 --setting mo1g --n 1000
+    python benchmarks/compile_bench.py table5 --n 1000
+    python benchmarks/compile_bench.py replan-cost --n 100
+    python benchmarks/compile_bench.py speed
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import torch
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from adapters.compile.world import CompileWorld  # noqa: E402
+from film_pip.config import load_config  # noqa: E402
+from film_pip.planners import build_planner  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results"
+EPISODES = ROOT / "benchmarks" / "episodes"
+SEEDS = {"mo1g": 100, "p-mo2g": 200}
+HELDOUT_SEEDS = {"mo1g": 101, "p-mo2g": 201}
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {torch.get_num_threads()} torch threads, torch {torch.__version__}, no GPU"
+
+
+def episode_file(setting: str, n: int, phrasings: str = "canonical") -> Path:
+    seed = (SEEDS if phrasings == "canonical" else HELDOUT_SEEDS)[setting]
+    path = EPISODES / f"{setting}-{phrasings}-n{n}-seed{seed}.jsonl"
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        cmd = ["film-pip", "episodes", "compile", "--setting", setting, "--n", str(n), "--seed", str(seed),
+               "--phrasings", phrasings]
+        path.write_text(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+    return path
+
+
+def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict:
+    cfg = load_config(ROOT / config, overrides)
+    world = CompileWorld(cfg.world)
+    planner = build_planner(cfg.planner)
+    out = RESULTS / "runs" / f"{tag}.jsonl"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    for suffix in (".jsonl", ".metrics.jsonl", ".summary.json"):
+        out.with_name(tag + suffix).unlink(missing_ok=True)
+    started = time.perf_counter()
+    summary = world.evaluate(planner, world.read(episodes), cfg.onthefly, batch_size=cfg.eval.batch_size,
+                             output=out, progress=True)
+    summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+    summary["command"] = (f"film-pip eval {config} {' '.join(overrides)} --episodes {episodes.relative_to(ROOT)} "
+                          f"--output {tag}.jsonl").replace("  ", " ")
+    print(tag, json.dumps({k: summary[k] for k in ("executed_sr", "coverage_sr", "path_f1", "collisions")}))
+    return summary
+
+
+def save(name: str, payload: dict) -> None:
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    payload = {"machine": machine(), "command": "python benchmarks/compile_bench.py " + " ".join(sys.argv[1:]),
+               "date": time.strftime("%Y-%m-%d"), **payload}
+    (RESULTS / f"{name}.json").write_text(json.dumps(payload, indent=2))
+
+
+ROWS = {
+    "PIP": [],
+    "PIP - o": ["planner.checkpoint=runs/{setting}-no-o/final"],
+    "PIP - g": ["planner.checkpoint=runs/{setting}-no-g/final"],
+    "FMM": ["planner.type=fmm"],
+    "oracle": ["planner.type=oracle"],
+}
+
+
+def table2(args) -> None:
+    config = f"configs/compile-{args.setting}.yaml"
+    eps = episode_file(args.setting, args.n)
+    rows = {}
+    for name, overrides in ROWS.items():
+        if args.rows and name not in args.rows:
+            continue
+        overrides = [o.format(setting=f"compile-{args.setting}") for o in overrides]
+        ckpt = next((o.split("=", 1)[1] for o in overrides if o.startswith("planner.checkpoint=")), None)
+        if ckpt and not (ROOT / ckpt / "planner_config.json").is_file():
+            print(f"skipping {name}: no checkpoint at {ckpt}")
+            continue
+        tag = f"{args.setting}-" + name.replace(" ", "").replace("-", "minus").lower()
+        rows[name] = run_row(config, overrides + args.overrides, eps, tag)
+    held = episode_file(args.setting, args.n, "heldout")
+    rows["PIP (held-out phrasings)"] = run_row(config, args.overrides, held, f"{args.setting}-pip-heldout")
+    name = f"table2-{args.setting}"
+    old = json.loads((RESULTS / f"{name}.json").read_text())["rows"] if (RESULTS / f"{name}.json").is_file() else {}
+    save(name, {"setting": args.setting, "episodes": args.n, "rows": {**old, **rows}})
+
+
+def table5(args) -> None:
+    config = "configs/compile-p-mo2g.yaml"
+    eps = episode_file("p-mo2g", args.n)
+    modes = {
+        "1-shot": ["onthefly.shots=1"],
+        "2-shot": ["onthefly.shots=2"],
+        "on-the-fly": ["onthefly.replan_every=1", "onthefly.trigger=always"],
+        "on-the-fly, changed trigger": ["onthefly.trigger=changed"],
+    }
+    rows = {}
+    for mode, overrides in modes.items():
+        for start in ("noise", "warm"):
+            tag = f"table5-{mode.split(',')[0]}{'-changed' if 'changed' in mode else ''}-{start}"
+            warm = ["planner.warm_start=" + ("true" if start == "warm" else "false")]
+            rows[f"{mode}, from {start}"] = run_row(config, overrides + warm + args.overrides, eps, tag)
+    save("table5", {"episodes": args.n, "rows": rows})
+
+
+def replan_cost(args) -> None:
+    """The paper's replanning (from noise, 100 steps, every step) against few-step warm starts."""
+    config = "configs/compile-p-mo2g.yaml"
+    eps = episode_file("p-mo2g", args.n)
+    variants = {
+        "paper: from noise, 100 steps, replan every step": [
+            "planner.num_inference_steps=100", "planner.warm_start=false", "onthefly.replan_every=1",
+            "onthefly.trigger=always"],
+        "ours: warm start, 5 steps (2 run), replan on change": [
+            "planner.num_inference_steps=5", "planner.warm_start=true", "onthefly.trigger=changed"],
+        "ours: warm start, 5 steps (2 run), replan every step": [
+            "planner.num_inference_steps=5", "planner.warm_start=true", "onthefly.replan_every=1",
+            "onthefly.trigger=always"],
+    }
+    rows = {name: run_row(config, o + args.overrides, eps, f"replan-{i}") for i, (name, o) in enumerate(variants.items())}
+    save("replan-cost", {"episodes": args.n, "rows": rows})
+
+
+def speed(args) -> None:
+    """ms per plan at batch 1 and plans/s at batch 64, for several step counts (same run)."""
+    cfg = load_config(ROOT / "configs/compile-mo1g.yaml")
+    planner = build_planner(cfg.planner)
+    world = CompileWorld(cfg.world)
+    eps = world.generate(64, 7, "canonical")
+    reqs = [world.make_task(e).plan_request() for e in eps]
+    fmm = build_planner({"type": "fmm"})
+    rows = {}
+
+    def timed(fn, repeats):
+        times = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t)
+        return statistics.median(times)
+
+    base = timed(lambda: fmm.plan(reqs[0]), 30)
+    rows["fmm batch 1"] = {"ms_per_plan": 1000 * base, "ratio_to_fmm": 1.0}
+    for steps in (5, 10, 20, 100):
+        planner.config.num_inference_steps = steps
+        one = timed(lambda: planner.plan(reqs[0]), 7 if steps < 100 else 3)
+        many = timed(lambda: planner.plan_batch(reqs), 3 if steps < 100 else 1)
+        rows[f"pip {steps} steps"] = {"ms_per_plan_batch1": 1000 * one, "plans_per_s_batch64": 64 / many,
+                                      "ratio_to_fmm_batch1": one / base}
+        print(steps, rows[f"pip {steps} steps"])
+    save("speed", {"rows": rows, "baseline": "fmm.plan on the same request, median of 30"})
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="what", required=True)
+    for name in ("table2", "table5", "replan-cost", "speed"):
+        s = sub.add_parser(name)
+        s.add_argument("--n", type=int, default=1000)
+        s.add_argument("--setting", choices=["mo1g", "p-mo2g"], default="mo1g")
+        s.add_argument("--rows", nargs="*", default=None)
+        s.add_argument("overrides", nargs="*", default=[])
+    args = p.parse_args()
+    torch.set_num_threads(max(1, torch.get_num_threads()))
+    {"table2": table2, "table5": table5, "replan-cost": replan_cost, "speed": speed}[args.what](args)
+
+
+if __name__ == "__main__":
+    main()

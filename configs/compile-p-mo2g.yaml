@@ -1,0 +1,43 @@
+# CompILE P-MO2G (DESIGN.md 6.1): partially observable, two goals, on-the-fly replanning.
+world:
+  type: compile
+  setting: p-mo2g
+  size: [16, 16]
+  obstacles_first: true
+  view_radius: 6
+  max_steps: 64
+  goal_sigma: 1.5
+planner:
+  type: pip
+  checkpoint: builtin:compile-p-mo2g
+  num_inference_steps: 5
+  scheduler: ddim
+  warm_start: true
+  warm_strength: 0.4
+text_encoder:
+  type: minilm
+model:
+  block_out_channels: [32, 64, 128]
+  layers_per_block: 1
+  prediction_type: sample
+onthefly:
+  replan_every: 1
+  trigger: changed
+eval:
+  batch_size: 64
+data:
+  episodes: 12000
+  seed: 2
+  states_per_episode: 3
+  phrasings: train
+train:
+  output_dir: runs/compile-p-mo2g
+  max_steps: 1500
+  batch_size: 64
+  learning_rate: 0.001
+  warmup_steps: 100
+  ema_decay: 0.995
+  positive_weight: 4.0
+  checkpoint_every: 100
+  eval_every: 250
+  eval_episodes: 128

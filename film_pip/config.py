@@ -1,0 +1,238 @@
+"""Validated YAML experiment configs with dotted command-line overrides.
+
+One YAML file describes one runnable experiment. Sections that select a registered entry carry a
+``type:`` tag and that entry's own fields (LeRobot-style type-tagged configs). Every key is
+checked: an unknown key or a wrong type is an error naming the key and the allowed keys.
+
+Overrides use dots: ``planner.type=fmm planner.num_inference_steps=10``. Values are parsed as
+YAML scalars, so ``10`` is an int, ``true`` a bool and ``[16, 16]`` a list. When an override
+changes a section's ``type``, the file's other keys in that section belonged to the old type; they
+are dropped with a logged notice and only the command line's keys for that section are kept.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from film_pip import registry
+
+logger = logging.getLogger(__name__)
+
+
+class ConfigError(ValueError):
+    """A config file or override that does not validate. The message names each bad key."""
+
+
+class StrictModel(BaseModel):
+    model_config = ConfigDict(extra="forbid", protected_namespaces=())
+
+
+class TypedConfig(StrictModel):
+    """Base of every section that selects a registry entry with ``type:``."""
+
+    type: str
+
+
+class OnTheFlyConfig(StrictModel):
+    """Algorithm 1: execute a prefix of the plan, observe, replan."""
+
+    shots: int | None = Field(
+        None, ge=1, description="n-shot planning (n plans, each executed to its end); null = on the fly"
+    )
+    replan_every: int = Field(1, ge=1, description="steps executed between replans")
+    trigger: Literal["always", "changed"] = Field(
+        "always",
+        description="'always' replans every replan_every steps; 'changed' only when the observation "
+        "changed what matters (target seen, new obstacle on the route) or the route ran out",
+    )
+
+
+class EvalConfig(StrictModel):
+    batch_size: int = Field(64, ge=1, description="episodes run in lockstep; their plans are batched")
+    seed: int = 0
+    viz_dir: str | None = None
+
+
+class DataConfig(StrictModel):
+    episodes: int = Field(20000, ge=1, description="training episodes drawn from the world's generator")
+    episodes_file: str | None = Field(None, description="train on a JSONL episode file instead")
+    seed: int = 1
+    states_per_episode: int = Field(1, ge=1, description="training states sampled along each expert path")
+    phrasings: Literal["train", "heldout", "canonical"] = "train"
+
+
+class TrainConfig(StrictModel):
+    output_dir: str = "runs/pip"
+    max_steps: int = Field(1500, ge=1)
+    batch_size: int = Field(64, ge=1)
+    learning_rate: float = Field(1e-3, gt=0)
+    warmup_steps: int = Field(100, ge=0)
+    weight_decay: float = 0.0
+    ema_decay: float = Field(0.999, ge=0, lt=1)
+    positive_weight: float = Field(
+        4.0, ge=0, description="extra loss weight on path/goal cells, which are sparse"
+    )
+    checkpoint_every: int = Field(250, ge=1)
+    eval_every: int = Field(0, ge=0, description="steps between held-out SR checks (0 = off)")
+    eval_episodes: int = Field(128, ge=1)
+    log_every: int = Field(25, ge=1)
+    seed: int = 0
+    num_threads: int | None = None
+    mixed_precision: Literal["no", "bf16", "fp16"] = "no"
+
+
+class PIPModelSection(StrictModel):
+    """The UNet architecture and diffusion settings that ``film-pip train`` builds."""
+
+    block_out_channels: list[int] = [32, 64, 128]
+    down_block_types: list[str] = ["CrossAttnDownBlock2D", "CrossAttnDownBlock2D", "DownBlock2D"]
+    up_block_types: list[str] = ["UpBlock2D", "CrossAttnUpBlock2D", "CrossAttnUpBlock2D"]
+    layers_per_block: int = 1
+    attention_head_dim: int = 4
+    norm_num_groups: int = 32
+    cross_attention_dim: int | None = Field(
+        None, description="null = the text encoder's width; larger values project the tokens (paper: 1024)"
+    )
+    prediction_type: Literal["epsilon", "sample", "v_prediction"] = "sample"
+    num_train_timesteps: int = 100
+    beta_schedule: str = "squaredcos_cap_v2"
+    goal_channel: bool = Field(True, description="False = the 'PIP - g' ablation")
+    map_input: Literal["canvas", "vector"] = Field(
+        "canvas", description="'vector' = the 'PIP - o' ablation: the map as one condensed token"
+    )
+    canvas_scale: float | None = Field(
+        None, description="multiplier on the label embeddings; null = sqrt(C), unit RMS per cell"
+    )
+
+
+class ExperimentConfig(StrictModel):
+    world: TypedConfig
+    planner: TypedConfig
+    text_encoder: TypedConfig = Field(default_factory=lambda: TypedConfig(type="minilm"))
+    model: PIPModelSection = Field(default_factory=PIPModelSection)
+    train: TrainConfig = Field(default_factory=TrainConfig)
+    data: DataConfig = Field(default_factory=DataConfig)
+    onthefly: OnTheFlyConfig = Field(default_factory=OnTheFlyConfig)
+    eval: EvalConfig = Field(default_factory=EvalConfig)
+
+    @field_validator("world", mode="before")
+    @classmethod
+    def _world(cls, value: Any) -> BaseModel:
+        return _typed("world", registry.worlds, value)
+
+    @field_validator("planner", mode="before")
+    @classmethod
+    def _planner(cls, value: Any) -> BaseModel:
+        return _typed("planner", registry.planners, value)
+
+    @field_validator("text_encoder", mode="before")
+    @classmethod
+    def _text_encoder(cls, value: Any) -> BaseModel:
+        return _typed("text_encoder", registry.text_encoders, value)
+
+
+def _typed(section: str, reg: registry.Registry, value: Any) -> BaseModel:
+    if isinstance(value, BaseModel):
+        return value
+    if not isinstance(value, dict) or "type" not in value:
+        raise ConfigError(f"{section}: needs a 'type' (one of: {', '.join(reg.names())})")
+    try:
+        cls = reg.get(value["type"])
+    except registry.UnknownEntryError as err:
+        raise ConfigError(f"{section}.type: {err}") from None
+    try:
+        return cls.config_class.model_validate(value)
+    except ValidationError as err:
+        raise ConfigError(_format(err, prefix=section, model=cls.config_class)) from None
+
+
+def _allowed(model: type[BaseModel] | None, loc: tuple) -> list[str]:
+    for part in loc[:-1]:
+        if model is None:
+            return []
+        field = model.model_fields.get(str(part))
+        ann = getattr(field, "annotation", None)
+        model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
+    return sorted(model.model_fields) if model is not None else []
+
+
+def _format(err: ValidationError, prefix: str = "", model: type[BaseModel] | None = None) -> str:
+    lines = []
+    for e in err.errors():
+        loc = tuple(e["loc"])
+        key = ".".join(str(p) for p in ((prefix,) if prefix else ()) + loc)
+        if e["type"] == "extra_forbidden":
+            allowed = _allowed(model, loc)
+            lines.append(f"{key}: unknown key (allowed: {', '.join(allowed)})")
+        elif e["type"] == "value_error" and isinstance(e.get("ctx", {}).get("error"), ConfigError):
+            lines.append(str(e["ctx"]["error"]))
+        else:
+            lines.append(f"{key}: {e['msg']} (got {e.get('input')!r})")
+    return "; ".join(lines)
+
+
+def parse_overrides(overrides: list[str]) -> list[tuple[list[str], Any]]:
+    parsed = []
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"override {item!r}: expected key=value, e.g. planner.type=fmm")
+        key, raw = item.split("=", 1)
+        try:
+            value = yaml.safe_load(raw) if raw != "" else None
+        except yaml.YAMLError:
+            value = raw
+        parsed.append((key.strip().split("."), value))
+    return parsed
+
+
+def apply_overrides(raw: dict, overrides: list[str]) -> dict:
+    parsed = parse_overrides(overrides)
+    for path, value in parsed:  # a changed type resets its section first
+        if len(path) == 2 and path[1] == "type" and isinstance(raw.get(path[0]), dict):
+            old = raw[path[0]].get("type")
+            if old != value:
+                dropped = sorted(k for k in raw[path[0]] if k != "type")
+                if dropped:
+                    logger.warning(
+                        "%s.type=%s replaces %s: the file's %s settings (%s) are not used",
+                        path[0], value, old, old, ", ".join(dropped),
+                    )
+                raw[path[0]] = {"type": value}
+    for path, value in parsed:
+        node = raw
+        for part in path[:-1]:
+            if node.get(part) is None:
+                node[part] = {}
+            if not isinstance(node[part], dict):
+                raise ConfigError(f"override {'.'.join(path)}: {part!r} is not a section")
+            node = node[part]
+        node[path[-1]] = value
+    return raw
+
+
+def load_config(path: str | Path | None = None, overrides: list[str] | None = None,
+                raw: dict | None = None) -> ExperimentConfig:
+    """Read a YAML file (or a dict), apply dotted overrides and validate everything."""
+    if raw is None:
+        if path is None:
+            raise ConfigError("no config given")
+        p = Path(path)
+        if not p.is_file():
+            raise ConfigError(f"config file not found: {p}")
+        raw = yaml.safe_load(p.read_text()) or {}
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path}: the top level must be a mapping")
+    raw = apply_overrides(raw, overrides or [])
+    try:
+        return ExperimentConfig.model_validate(raw)
+    except ValidationError as err:
+        raise ConfigError(_format(err, model=ExperimentConfig)) from None
+
+
+def dump_config(cfg: ExperimentConfig) -> str:
+    return yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)

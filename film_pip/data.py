@@ -1,0 +1,74 @@
+"""Training data for PIP: label ids plus a vocabulary, never pre-embedded canvases.
+
+A 20k-sample 16 x 16 set is a few MB as int16 ids; embedded at 384 floats a cell it would be
+gigabytes. The pipeline gathers embeddings from its frozen label table at the point of use.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from safetensors.numpy import load_file, save_file
+
+
+@dataclass
+class PlanDataset:
+    labels: np.ndarray           # (N, H, W) int16 ids into ``vocabulary``
+    vocabulary: list[str]
+    instruction_ids: np.ndarray  # (N,) int32 ids into ``instructions``
+    instructions: list[str]
+    path: np.ndarray             # (N, H, W) uint8, 1 on the expert's remaining path
+    goal: np.ndarray             # (N, H, W) float16 in [0, 1]: one-hot target or belief blob
+
+    def __len__(self) -> int:
+        return int(self.labels.shape[0])
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return int(self.labels.shape[1]), int(self.labels.shape[2])
+
+    def save(self, path: str | Path) -> None:
+        path = Path(path)
+        path.mkdir(parents=True, exist_ok=True)
+        save_file({"labels": self.labels, "instruction_ids": self.instruction_ids,
+                   "path": self.path, "goal": self.goal}, str(path / "arrays.safetensors"))
+        (path / "strings.json").write_text(json.dumps(
+            {"vocabulary": self.vocabulary, "instructions": self.instructions}))
+
+    @classmethod
+    def load(cls, path: str | Path) -> "PlanDataset":
+        path = Path(path)
+        arrays = load_file(str(path / "arrays.safetensors"))
+        strings = json.loads((path / "strings.json").read_text())
+        return cls(arrays["labels"], strings["vocabulary"], arrays["instruction_ids"],
+                   strings["instructions"], arrays["path"], arrays["goal"])
+
+
+class DatasetBuilder:
+    """Collects samples, interning label names and instruction strings as ids."""
+
+    def __init__(self, vocabulary: list[str]):
+        self.vocabulary = list(vocabulary)
+        self._vocab = {n: i for i, n in enumerate(self.vocabulary)}
+        self._instr: dict[str, int] = {}
+        self.rows: list[tuple[np.ndarray, int, np.ndarray, np.ndarray]] = []
+
+    def add(self, label_grid: np.ndarray, names: list[str], instruction: str,
+            path: np.ndarray, goal: np.ndarray) -> None:
+        remap = np.array([self._intern(n) for n in names], dtype=np.int16)
+        iid = self._instr.setdefault(instruction, len(self._instr))
+        self.rows.append((remap[label_grid], iid, path.astype(np.uint8), goal.astype(np.float16)))
+
+    def _intern(self, name: str) -> int:
+        if name not in self._vocab:
+            self._vocab[name] = len(self.vocabulary)
+            self.vocabulary.append(name)
+        return self._vocab[name]
+
+    def build(self) -> PlanDataset:
+        labels, iids, paths, goals = zip(*self.rows)
+        return PlanDataset(np.stack(labels), self.vocabulary, np.asarray(iids, dtype=np.int32),
+                           list(self._instr), np.stack(paths), np.stack(goals))

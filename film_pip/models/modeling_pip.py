@@ -1,0 +1,62 @@
+"""Builds PIP's denoiser: a diffusers ``UNet2DConditionModel`` over the map canvas.
+
+The canvas (H x W x C label embeddings) is the known part of the image. It is concatenated to the
+noisy plan as input channels and never denoised: the UNet sees C + 2 channels and predicts the 2
+plan channels (path, goal), so nothing can overwrite the map. The instruction's token embeddings
+condition every CrossAttn block.
+"""
+
+from __future__ import annotations
+
+import torch
+from diffusers import ModelMixin, UNet2DConditionModel
+from diffusers.configuration_utils import ConfigMixin, register_to_config
+
+from film_pip.config import PIPModelSection
+
+
+def plan_channels(model_cfg: PIPModelSection) -> int:
+    return 2 if model_cfg.goal_channel else 1
+
+
+def build_unet(model_cfg: PIPModelSection, label_dim: int, token_dim: int,
+               sample_size: int) -> UNet2DConditionModel:
+    """C = ``label_dim`` canvas channels + the plan channels in, the plan channels out."""
+    out_ch = plan_channels(model_cfg)
+    in_ch = out_ch + (label_dim if model_cfg.map_input == "canvas" else 0)
+    cross_dim = model_cfg.cross_attention_dim or token_dim
+    kwargs = {}
+    if cross_dim != token_dim:  # the paper maps L x 512 CLIP tokens to L x 1024
+        kwargs = {"encoder_hid_dim": token_dim, "encoder_hid_dim_type": "text_proj"}
+    return UNet2DConditionModel(
+        sample_size=sample_size,
+        in_channels=in_ch,
+        out_channels=out_ch,
+        block_out_channels=tuple(model_cfg.block_out_channels),
+        down_block_types=tuple(model_cfg.down_block_types),
+        up_block_types=tuple(model_cfg.up_block_types),
+        layers_per_block=model_cfg.layers_per_block,
+        attention_head_dim=model_cfg.attention_head_dim,
+        norm_num_groups=model_cfg.norm_num_groups,
+        cross_attention_dim=cross_dim,
+        **kwargs,
+    )
+
+
+class MapVectorEncoder(ModelMixin, ConfigMixin):
+    """The 'PIP - o' ablation: the whole map condensed into one vector, given as one extra token.
+
+    Each cell's label embedding is squeezed to ``cell_dim`` numbers, the grid is flattened and a
+    linear layer turns it into a token of the UNet's cross-attention width.
+    """
+
+    @register_to_config
+    def __init__(self, label_dim: int, height: int, width: int, token_dim: int, cell_dim: int = 8):
+        super().__init__()
+        self.cell = torch.nn.Linear(label_dim, cell_dim)
+        self.proj = torch.nn.Linear(height * width * cell_dim, token_dim)
+
+    def forward(self, canvas: torch.Tensor) -> torch.Tensor:
+        """(B, C, H, W) canvas -> (B, 1, token_dim)."""
+        cells = self.cell(canvas.permute(0, 2, 3, 1))
+        return self.proj(torch.nn.functional.silu(cells).flatten(1)).unsqueeze(1)

@@ -1,0 +1,223 @@
+"""PIPPipeline: canvas + instruction -> painted plan, with the denoising loop written out.
+
+Like a diffusers pipeline it holds its components apart (UNet, scheduler, text encoder, the
+frozen label-embedding table) and saves them diffusers-natively::
+
+    checkpoint/
+      unet/                      UNet2DConditionModel.save_pretrained (safetensors)
+      scheduler/                 scheduler_config.json
+      map_encoder/               only for the 'PIP - o' ablation
+      planner_config.json        text encoder, canvas vocabulary, world, model section
+
+The label table is not saved: it is rebuilt from the text encoder and the vocabulary, so an
+object name the model never saw is embedded on the fly rather than rejected.
+"""
+
+from __future__ import annotations
+
+import copy
+import inspect
+import json
+from pathlib import Path
+from typing import Any
+
+import torch
+from diffusers import (DDIMScheduler, DPMSolverMultistepScheduler, UNet2DConditionModel,
+                       UniPCMultistepScheduler)
+
+from film_pip.config import PIPModelSection
+from film_pip.models.modeling_pip import MapVectorEncoder, build_unet, plan_channels
+from film_pip.text_encoders import TextEncoder, build_text_encoder
+from film_pip.types import SPECIAL_LABELS
+
+SCHEDULERS = {"ddim": DDIMScheduler, "dpm": DPMSolverMultistepScheduler, "unipc": UniPCMultistepScheduler}
+PLANNER_CONFIG = "planner_config.json"
+
+
+def make_scheduler(model_cfg: PIPModelSection) -> DDIMScheduler:
+    return DDIMScheduler(
+        num_train_timesteps=model_cfg.num_train_timesteps,
+        beta_schedule=model_cfg.beta_schedule,
+        prediction_type=model_cfg.prediction_type,
+        clip_sample=True,
+        clip_sample_range=1.0,
+        set_alpha_to_one=True,
+        timestep_spacing="trailing",  # the first step starts from pure noise at any step count
+    )
+
+
+class PIPPipeline:
+    def __init__(self, unet: UNet2DConditionModel, scheduler: DDIMScheduler, text_encoder: TextEncoder,
+                 vocabulary: list[str], model_cfg: PIPModelSection, meta: dict[str, Any] | None = None,
+                 map_encoder: MapVectorEncoder | None = None, canvas_scale: float | None = None):
+        self.unet = unet
+        self.scheduler = scheduler
+        self.text_encoder = text_encoder
+        self.model_cfg = model_cfg
+        self.map_encoder = map_encoder
+        self.meta = dict(meta or {})
+        self.vocabulary: list[str] = list(vocabulary)
+        self._index = {n: i for i, n in enumerate(self.vocabulary)}
+        self.label_table = text_encoder.embed_labels(self.vocabulary)
+        if canvas_scale is None:
+            canvas_scale = model_cfg.canvas_scale or 1.0 / float(self.label_table.pow(2).mean().sqrt())
+        self.canvas_scale = float(canvas_scale)
+        self._instructions: dict[str, torch.Tensor] = {}
+        self.plan_channels = plan_channels(model_cfg)
+
+    # -- construction ------------------------------------------------------------------------
+    @classmethod
+    def create(cls, model_cfg: PIPModelSection, text_encoder: TextEncoder, vocabulary: list[str],
+               size: tuple[int, int], meta: dict | None = None) -> "PIPPipeline":
+        vocab = list(dict.fromkeys(list(SPECIAL_LABELS) + list(vocabulary)))
+        unet = build_unet(model_cfg, text_encoder.label_dim, text_encoder.token_dim, size[0])
+        map_encoder = None
+        if model_cfg.map_input == "vector":
+            map_encoder = MapVectorEncoder(text_encoder.label_dim, size[0], size[1],
+                                           model_cfg.cross_attention_dim or text_encoder.token_dim)
+        meta = {"size": list(size), **(meta or {})}
+        return cls(unet, make_scheduler(model_cfg), text_encoder, vocab, model_cfg, meta, map_encoder)
+
+    @property
+    def device(self) -> torch.device:
+        return self.unet.device
+
+    def to(self, device: str | torch.device) -> "PIPPipeline":
+        self.unet.to(device)
+        if self.map_encoder is not None:
+            self.map_encoder.to(device)
+        return self
+
+    def trainable_modules(self) -> list[torch.nn.Module]:
+        return [self.unet] + ([self.map_encoder] if self.map_encoder is not None else [])
+
+    # -- conditioning ------------------------------------------------------------------------
+    def label_ids(self, names: list[str]) -> torch.Tensor:
+        """Ids into this pipeline's vocabulary; names it has never seen are embedded and added."""
+        new = [n for n in dict.fromkeys(names) if n not in self._index]
+        if new:
+            self.label_table = torch.cat([self.label_table, self.text_encoder.embed_labels(new)])
+            for n in new:
+                self._index[n] = len(self.vocabulary)
+                self.vocabulary.append(n)
+        return torch.tensor([self._index[n] for n in names], dtype=torch.long)
+
+    def encode_canvas(self, label_ids: torch.Tensor) -> torch.Tensor:
+        """(B, H, W) vocabulary ids -> (B, C, H, W) canvas, gathered at the point of use."""
+        table = self.label_table.to(label_ids.device)
+        return (table[label_ids] * self.canvas_scale).permute(0, 3, 1, 2).contiguous()
+
+    def encode_instructions(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, L, D) token embeddings and (B, L) mask; each distinct text is encoded once."""
+        missing = [t for t in dict.fromkeys(texts) if t not in self._instructions]
+        for start in range(0, len(missing), 256):
+            chunk = missing[start: start + 256]
+            emb, mask = self.text_encoder.embed_text(chunk)
+            for t, e, m in zip(chunk, emb, mask):
+                self._instructions[t] = e[m].to(torch.float16)
+        length = max(self._instructions[t].shape[0] for t in texts)
+        out = torch.zeros(len(texts), length, self.text_encoder.token_dim)
+        mask = torch.zeros(len(texts), length, dtype=torch.bool)
+        for i, t in enumerate(texts):
+            e = self._instructions[t]
+            out[i, : e.shape[0]] = e.float()
+            mask[i, : e.shape[0]] = True
+        return out, mask
+
+    def condition(self, canvas: torch.Tensor, tokens: torch.Tensor, mask: torch.Tensor):
+        """Returns (spatial conditioning or None, tokens, mask) for the UNet."""
+        if self.map_encoder is None:
+            return canvas, tokens, mask
+        map_token = self.map_encoder(canvas)
+        if map_token.shape[-1] != tokens.shape[-1]:
+            raise ValueError("map_encoder width must match the token width")
+        ones = torch.ones(mask.shape[0], 1, dtype=torch.bool, device=mask.device)
+        return None, torch.cat([tokens, map_token], 1), torch.cat([mask, ones], 1)
+
+    def denoise_step_input(self, spatial: torch.Tensor | None, x: torch.Tensor) -> torch.Tensor:
+        return x if spatial is None else torch.cat([spatial, x], 1)
+
+    # -- sampling ----------------------------------------------------------------------------
+    @torch.no_grad()
+    def __call__(self, label_ids: torch.Tensor, instructions: list[str], num_inference_steps: int = 5,
+                 generator: torch.Generator | None = None, init: torch.Tensor | None = None,
+                 strength: float = 1.0, scheduler: str = "ddim") -> tuple[torch.Tensor, int]:
+        """Paints plans for a batch. Returns ((B, P, H, W) plans in [-1, 1], denoiser calls).
+
+        ``init`` (B, P, H, W) warm-starts from earlier plans: they are noised to ``strength``
+        of the way to pure noise and denoised from there, so fewer steps run.
+        """
+        sched = self.scheduler if scheduler == "ddim" else SCHEDULERS[scheduler].from_config(self.scheduler.config)
+        device = self.device
+        dtype = self.unet.dtype
+        label_ids = label_ids.to(device)
+        canvas = self.encode_canvas(label_ids).to(dtype)
+        tokens, mask = self.encode_instructions(instructions)
+        spatial, tokens, mask = self.condition(canvas, tokens.to(device, dtype), mask.to(device))
+        b, _, h, w = canvas.shape
+        sched.set_timesteps(num_inference_steps, device=device)
+        timesteps = sched.timesteps
+        shape = (b, self.plan_channels, h, w)
+        noise = torch.randn(shape, generator=generator, device="cpu").to(device, dtype)
+        if init is not None and strength < 1.0:
+            keep = max(1, min(num_inference_steps, int(round(num_inference_steps * strength))))
+            timesteps = timesteps[num_inference_steps - keep:]
+            if hasattr(sched, "set_begin_index"):
+                sched.set_begin_index(num_inference_steps - keep)
+            x = sched.add_noise(init.to(device, dtype), noise, timesteps[:1].repeat(b))
+        else:
+            x = noise * sched.init_noise_sigma
+        # as diffusers pipelines do: pass a generator only to solvers whose step() takes one
+        extra = {"generator": generator} if "generator" in inspect.signature(sched.step).parameters else {}
+        for t in timesteps:
+            inp = self.denoise_step_input(spatial, sched.scale_model_input(x, t))
+            out = self.unet(inp, t, encoder_hidden_states=tokens, encoder_attention_mask=mask).sample
+            x = sched.step(out, t, x, **extra).prev_sample
+        return x.clamp(-1, 1).float(), len(timesteps)
+
+    # -- persistence -------------------------------------------------------------------------
+    def save_pretrained(self, path: str | Path, fp16: bool = False) -> None:
+        path = Path(path)
+        path.mkdir(parents=True, exist_ok=True)
+        for name, module in (("unet", self.unet), ("map_encoder", self.map_encoder)):
+            if module is None:
+                continue
+            if fp16:  # shipped checkpoints: half the bytes; loading casts back to float32
+                module = copy.deepcopy(module).half()
+            module.save_pretrained(path / name, safe_serialization=True)
+        self.scheduler.save_pretrained(path / "scheduler")
+        info = {
+            "format": 1,
+            "text_encoder": self.text_encoder.spec(),
+            "vocabulary": self.vocabulary,
+            "canvas_scale": self.canvas_scale,
+            "model": self.model_cfg.model_dump(mode="json"),
+            **self.meta,
+        }
+        (path / PLANNER_CONFIG).write_text(json.dumps(info, indent=2))
+
+    @classmethod
+    def from_pretrained(cls, path: str | Path, text_encoder: TextEncoder | None = None,
+                        device: str = "cpu") -> "PIPPipeline":
+        path = Path(path)
+        cfg_file = path / PLANNER_CONFIG
+        if not cfg_file.is_file():
+            raise FileNotFoundError(f"{path}: not a PIP checkpoint (no {PLANNER_CONFIG})")
+        info = json.loads(cfg_file.read_text())
+        model_cfg = PIPModelSection.model_validate(info.pop("model"))
+        encoder = text_encoder or build_text_encoder(info["text_encoder"])
+        unet = UNet2DConditionModel.from_pretrained(path / "unet", torch_dtype=torch.float32)
+        map_encoder = None
+        if (path / "map_encoder").is_dir():
+            map_encoder = MapVectorEncoder.from_pretrained(path / "map_encoder", torch_dtype=torch.float32)
+        scheduler = DDIMScheduler.from_pretrained(path / "scheduler")
+        vocab = info.pop("vocabulary")
+        scale = info.pop("canvas_scale")
+        info.pop("text_encoder")
+        info.pop("format", None)
+        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, map_encoder, scale)
+        return pipe.to(device)
+
+
+def num_parameters(pipe: PIPPipeline) -> int:
+    return sum(p.numel() for m in pipe.trainable_modules() for p in m.parameters())

@@ -1,0 +1,104 @@
+"""The diffusion planner: paint path and goal onto the canvas, then let psi trace them."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import torch
+from pydantic import Field
+
+from film_pip.config import TypedConfig
+from film_pip.models.pipeline_pip import PIPPipeline
+from film_pip.planners.base import Planner
+from film_pip.psi import trace_grid4
+from film_pip.types import Plan, PlanRequest
+
+BUILTIN_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
+
+
+class PIPConfig(TypedConfig):
+    type: Literal["pip"] = "pip"
+    checkpoint: str = Field("builtin:compile-mo1g",
+                            description="a checkpoint folder, or builtin:NAME for a shipped one")
+    num_inference_steps: int = Field(5, ge=1, description="denoising steps of a plan from noise")
+    scheduler: Literal["ddim", "dpm", "unipc"] = "ddim"
+    warm_start: bool = Field(False, description="start a replan from the previous plan, re-noised")
+    warm_strength: float = Field(0.4, gt=0, le=1, description="share of the steps a warm replan runs")
+    seed: int = 0
+    device: str = "cpu"
+    psi_threshold: float = Field(0.5, ge=0, le=1)
+    psi_detour_cost: float = Field(4.0, ge=0)
+
+
+def resolve_checkpoint(spec: str) -> Path:
+    path = BUILTIN_DIR / spec.split(":", 1)[1] if spec.startswith("builtin:") else Path(spec)
+    if not (path / "planner_config.json").is_file():
+        raise FileNotFoundError(
+            f"planner.checkpoint={spec!r}: no PIP checkpoint at {path}; train one with "
+            "`film-pip train CONFIG` or name a shipped one (builtin:compile-mo1g, builtin:compile-p-mo2g)"
+        )
+    return path
+
+
+class PIPPlanner(Planner):
+    config_class = PIPConfig
+
+    def __init__(self, config: PIPConfig | None = None, pipeline: PIPPipeline | None = None, **_: object):
+        super().__init__(config or PIPConfig())
+        self.pipeline = pipeline or PIPPipeline.from_pretrained(
+            resolve_checkpoint(self.config.checkpoint), device=self.config.device)
+        self.generator = torch.Generator().manual_seed(self.config.seed)
+
+    def reset(self, episode_info=None) -> None:
+        self.generator.manual_seed(self.config.seed)
+
+    def plan(self, request: PlanRequest) -> Plan:
+        return self.plan_batch([request])[0]
+
+    def _paint(self, requests: list[PlanRequest], warm: bool) -> tuple[np.ndarray, int]:
+        pipe = self.pipeline
+        ids = torch.stack([
+            pipe.label_ids(r.label_names)[torch.as_tensor(r.labels, dtype=torch.long)] for r in requests
+        ])
+        init = None
+        if warm:
+            init = torch.stack([torch.as_tensor(r.previous.raw) for r in requests])  # type: ignore[union-attr]
+        plans, calls = pipe(ids, [r.instruction for r in requests], self.config.num_inference_steps,
+                            generator=self.generator, init=init,
+                            strength=self.config.warm_strength if warm else 1.0,
+                            scheduler=self.config.scheduler)
+        return plans.cpu().numpy(), calls
+
+    def plan_batch(self, requests: list[PlanRequest]) -> list[Plan]:
+        if not requests:
+            return []
+        shapes = {r.shape for r in requests}
+        if len(shapes) > 1:
+            raise ValueError(f"a batch must share one map size, got {sorted(shapes)}")
+        warm = [self.config.warm_start and r.previous is not None and r.previous.raw is not None
+                for r in requests]
+        out: list[Plan | None] = [None] * len(requests)
+        for flag in (False, True):
+            group = [i for i, w in enumerate(warm) if w == flag]
+            if not group:
+                continue
+            started = time.perf_counter()
+            raw, calls = self._paint([requests[i] for i in group], flag)
+            share = (time.perf_counter() - started) / len(group)
+            for k, i in enumerate(group):
+                out[i] = self._trace(requests[i], raw[k], calls, share)
+        return out  # type: ignore[return-value]
+
+    def _trace(self, request: PlanRequest, raw: np.ndarray, calls: int, seconds: float) -> Plan:
+        started = time.perf_counter()
+        maps = (raw + 1.0) / 2.0
+        path_map = maps[0]
+        goal_map = maps[1] if maps.shape[0] > 1 else None
+        psi = trace_grid4(path_map, goal_map, request.passable, request.agent,
+                          threshold=self.config.psi_threshold, detour_cost=self.config.psi_detour_cost)
+        return Plan(path_map=path_map, goal_map=goal_map, waypoints=psi.waypoints, actions=psi.actions,
+                    denoiser_calls=calls, seconds=seconds + time.perf_counter() - started,
+                    repairs=psi.repairs, fallback=psi.fallback, raw=raw)

@@ -1,0 +1,229 @@
+"""``film-pip train CONFIG``: fit a PIP planner on a world's expert data.
+
+accelerate runs the loop (CPU here, a GPU where there is one), diffusers' ``EMAModel`` keeps the
+weight average that is exported, and the learning rate warms up and then follows a cosine decay.
+Every ``checkpoint_every`` steps the full training state is written to ``checkpoint-<step>/`` and
+the ``latest`` pointer is swapped atomically, so ``--resume`` after a kill loses at most one
+interval. Batches are drawn from a generator seeded by (seed, step): a resumed run sees exactly
+the batches the uninterrupted one would have seen.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import shutil
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import torch
+from accelerate import Accelerator
+from diffusers.optimization import get_cosine_schedule_with_warmup
+from diffusers.training_utils import EMAModel
+from safetensors.torch import load_file, save_file
+from tqdm.auto import tqdm
+
+from film_pip import registry
+from film_pip.config import ExperimentConfig, dump_config
+from film_pip.data import PlanDataset
+from film_pip.models.pipeline_pip import PIPPipeline, num_parameters
+from film_pip.text_encoders import build_text_encoder
+
+logger = logging.getLogger(__name__)
+
+
+def plan_targets(dataset: PlanDataset, idx: torch.Tensor, channels: int) -> torch.Tensor:
+    """(B, P, H, W) training targets in [-1, 1]: the path and (if used) the goal channel."""
+    path = torch.from_numpy(dataset.path[idx.numpy()]).float()
+    goal = torch.from_numpy(dataset.goal[idx.numpy()].astype("float32"))
+    x0 = torch.stack([path, goal], 1)[:, :channels]
+    return x0 * 2.0 - 1.0
+
+
+def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, generator: torch.Generator,
+                   positive_weight: float, device: torch.device) -> torch.Tensor:
+    sched = pipe.scheduler
+    x0 = plan_targets(dataset, idx, pipe.plan_channels).to(device)
+    noise = torch.randn(x0.shape, generator=generator).to(device)
+    t = torch.randint(0, sched.config.num_train_timesteps, (x0.shape[0],), generator=generator).to(device)
+    noisy = sched.add_noise(x0, noise, t)
+    labels = torch.from_numpy(dataset.labels[idx.numpy()].astype("int64")).to(device)
+    canvas = pipe.encode_canvas(labels)
+    texts = [dataset.instructions[i] for i in dataset.instruction_ids[idx.numpy()]]
+    tokens, mask = pipe.encode_instructions(texts)
+    spatial, tokens, mask = pipe.condition(canvas, tokens.to(device), mask.to(device))
+    pred = pipe.unet(pipe.denoise_step_input(spatial, noisy), t, encoder_hidden_states=tokens,
+                     encoder_attention_mask=mask).sample
+    kind = sched.config.prediction_type
+    target = {"sample": x0, "epsilon": noise}.get(kind)
+    if target is None:
+        target = sched.get_velocity(x0, noise, t)
+    # path and goal cells are a few percent of the grid; weight them up so they are not ignored
+    weight = 1.0 + positive_weight * (x0 > -0.9).float()
+    return (weight * (pred.float() - target) ** 2).mean()
+
+
+def _state_tensors(modules: list[torch.nn.Module]) -> dict[str, torch.Tensor]:
+    return {f"{k}.{name}": v.contiguous() for k, m in enumerate(modules) for name, v in m.state_dict().items()}
+
+
+def _load_state_tensors(modules: list[torch.nn.Module], tensors: dict[str, torch.Tensor]) -> None:
+    for k, m in enumerate(modules):
+        m.load_state_dict({name.split(".", 1)[1]: v for name, v in tensors.items() if name.startswith(f"{k}.")})
+
+
+class Checkpointer:
+    def __init__(self, root: Path):
+        self.root = root
+
+    def latest(self) -> Path | None:
+        pointer = self.root / "latest"
+        if not pointer.is_file():
+            return None
+        path = self.root / pointer.read_text().strip()
+        return path if path.is_dir() else None
+
+    def save(self, step: int, modules, optimizer, lr_scheduler, ema: EMAModel, extra: dict) -> None:
+        final = self.root / f"checkpoint-{step}"
+        tmp = self.root / f".checkpoint-{step}.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        save_file(_state_tensors(modules), str(tmp / "model.safetensors"))
+        torch.save({"optimizer": optimizer.state_dict(), "lr_scheduler": lr_scheduler.state_dict(),
+                    "ema": ema.state_dict()}, tmp / "trainer_state.pt")
+        (tmp / "state.json").write_text(json.dumps({"step": step, **extra}))
+        shutil.rmtree(final, ignore_errors=True)
+        os.replace(tmp, final)
+        pointer_tmp = self.root / ".latest.tmp"
+        pointer_tmp.write_text(final.name)
+        os.replace(pointer_tmp, self.root / "latest")
+        for old in self.root.glob("checkpoint-*"):
+            if old != final:
+                shutil.rmtree(old, ignore_errors=True)
+
+    def load(self, path: Path, modules, optimizer, lr_scheduler, ema: EMAModel) -> dict:
+        _load_state_tensors(modules, load_file(str(path / "model.safetensors")))
+        state = torch.load(path / "trainer_state.pt", weights_only=True)
+        optimizer.load_state_dict(state["optimizer"])
+        lr_scheduler.load_state_dict(state["lr_scheduler"])
+        ema.load_state_dict(state["ema"])
+        return json.loads((path / "state.json").read_text())
+
+
+def load_or_build_dataset(cfg: ExperimentConfig, world: Any, out: Path, log: Callable) -> PlanDataset:
+    """The expert dataset is cached in the run folder, keyed by the world and data sections."""
+    key = json.dumps({"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json")},
+                     sort_keys=True)
+    cache = out / "dataset"
+    if (cache / "key.json").is_file() and (cache / "key.json").read_text() == key:
+        return PlanDataset.load(cache)
+    started = time.perf_counter()
+    dataset = world.training_set(cfg.data, log=log)
+    dataset.save(cache)
+    (cache / "key.json").write_text(key)
+    log(f"built {len(dataset)} training states in {time.perf_counter() - started:.1f}s "
+        f"({len(dataset.instructions)} distinct instructions)")
+    return dataset
+
+
+def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None] = print,
+          progress: bool = True) -> Path:
+    """Train, export the EMA weights to ``<output_dir>/final`` (fp16) and return that path."""
+    tc = cfg.train
+    if tc.num_threads:
+        torch.set_num_threads(tc.num_threads)
+    torch.manual_seed(tc.seed)
+    out = Path(tc.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(dump_config(cfg))
+    world = registry.worlds.get(cfg.world.type)(cfg.world)
+    dataset = load_or_build_dataset(cfg, world, out, log)
+
+    accelerator = Accelerator(mixed_precision=tc.mixed_precision, cpu=not torch.cuda.is_available())
+    encoder = build_text_encoder(cfg.text_encoder)
+    pipe = PIPPipeline.create(cfg.model, encoder, dataset.vocabulary, dataset.size,
+                              meta={"world": cfg.world.model_dump(mode="json")})
+    pipe.encode_instructions(dataset.instructions)  # every distinct instruction, once
+    modules = pipe.trainable_modules()
+    params = [p for m in modules for p in m.parameters()]
+    optimizer = torch.optim.AdamW(params, lr=tc.learning_rate, weight_decay=tc.weight_decay)
+    lr_scheduler = get_cosine_schedule_with_warmup(optimizer, tc.warmup_steps, tc.max_steps)
+    ema = EMAModel(params, decay=tc.ema_decay)
+    pipe.unet, optimizer, lr_scheduler = accelerator.prepare(pipe.unet, optimizer, lr_scheduler)
+    if pipe.map_encoder is not None:
+        pipe.map_encoder = accelerator.prepare(pipe.map_encoder)
+    device = accelerator.device
+    ema.to(device)
+
+    ckpt = Checkpointer(out)
+    start, wall_before = 0, 0.0
+    if resume and (latest := ckpt.latest()) is not None:
+        state = ckpt.load(latest, [accelerator.unwrap_model(m) for m in pipe.trainable_modules()],
+                          optimizer, lr_scheduler, ema)
+        start, wall_before = state["step"], state.get("wall_seconds", 0.0)
+        log(f"resumed from {latest} at step {start}")
+    log(f"{num_parameters(pipe) / 1e6:.2f} M parameters, {len(dataset)} states, device {device}")
+
+    log_file = open(out / "log.jsonl", "a")
+    started = time.perf_counter() - wall_before
+    bar = tqdm(range(start, tc.max_steps), initial=start, total=tc.max_steps, desc="train",
+               disable=not progress, dynamic_ncols=True)
+    for step in bar:
+        for m in pipe.trainable_modules():
+            m.train()
+        gen = torch.Generator().manual_seed(tc.seed * 1_000_003 + step)
+        idx = torch.randint(0, len(dataset), (tc.batch_size,), generator=gen)
+        with accelerator.autocast():
+            loss = diffusion_loss(pipe, dataset, idx, gen, tc.positive_weight, device)
+        accelerator.backward(loss)
+        optimizer.step()
+        lr_scheduler.step()
+        optimizer.zero_grad(set_to_none=True)
+        ema.step(params)
+        done = step + 1
+        if done % tc.log_every == 0 or done == tc.max_steps:
+            record = {"step": done, "loss": round(loss.item(), 6), "lr": lr_scheduler.get_last_lr()[0],
+                      "wall_seconds": round(time.perf_counter() - started, 1)}
+            log_file.write(json.dumps(record) + "\n")
+            log_file.flush()
+            bar.set_postfix(loss=f"{loss.item():.4f}")
+        if tc.eval_every and (done % tc.eval_every == 0 or done == tc.max_steps):
+            metrics = _eval_ema(pipe, ema, params, world, cfg)
+            record = {"step": done, "wall_seconds": round(time.perf_counter() - started, 1), **metrics}
+            log_file.write(json.dumps({"eval": record}) + "\n")
+            log_file.flush()
+            log(f"step {done}: " + ", ".join(f"{k} {v}" for k, v in metrics.items()))
+        if done % tc.checkpoint_every == 0 or done == tc.max_steps:
+            ckpt.save(done, [accelerator.unwrap_model(m) for m in pipe.trainable_modules()], optimizer,
+                      lr_scheduler, ema, {"wall_seconds": time.perf_counter() - started})
+    log_file.close()
+
+    pipe.unet = accelerator.unwrap_model(pipe.unet)
+    if pipe.map_encoder is not None:
+        pipe.map_encoder = accelerator.unwrap_model(pipe.map_encoder)
+    ema.copy_to(params)
+    pipe.to("cpu")
+    pipe.meta["training"] = {"steps": tc.max_steps, "wall_seconds": round(time.perf_counter() - started, 1),
+                             "device": str(device), "seed": tc.seed, "states": len(dataset)}
+    final = out / "final"
+    pipe.save_pretrained(final, fp16=True)
+    log(f"saved {final}")
+    return final
+
+
+def _eval_ema(pipe: PIPPipeline, ema: EMAModel, params, world: Any, cfg: ExperimentConfig) -> dict:
+    """Held-out executed SR with the EMA weights, for the learning curve."""
+    from film_pip.planners.pip import PIPConfig, PIPPlanner
+
+    ema.store(params)
+    ema.copy_to(params)
+    try:
+        for m in pipe.trainable_modules():
+            m.eval()
+        planner = PIPPlanner(PIPConfig(num_inference_steps=5), pipeline=pipe)
+        return world.quick_eval(planner, cfg.train.eval_episodes, seed=10_000 + cfg.data.seed,
+                                otf=cfg.onthefly)
+    finally:
+        ema.restore(params)

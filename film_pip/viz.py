@@ -1,0 +1,67 @@
+"""Pictures of canvases and plans, in the style of the paper's Figs. 4-7."""
+
+from __future__ import annotations
+
+import zlib
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from film_pip.types import AGENT, FREE, OBSTACLE, UNKNOWN  # noqa: E402
+
+BASE_COLOURS = {FREE: (1.0, 1.0, 1.0), OBSTACLE: (0.15, 0.15, 0.15), AGENT: (0.2, 0.4, 1.0),
+                UNKNOWN: (0.75, 0.75, 0.75)}
+
+
+def label_colour(name: str) -> tuple[float, float, float]:
+    if name in BASE_COLOURS:
+        return BASE_COLOURS[name]
+    rng = np.random.default_rng(zlib.crc32(name.encode()))  # the same colour in every process
+    return tuple(0.35 + 0.6 * rng.random(3))  # type: ignore[return-value]
+
+
+def draw_plan(labels: np.ndarray, label_names: list[str], out: str | Path, *,
+              path_map: np.ndarray | None = None, goal_map: np.ndarray | None = None,
+              trajectory: list | None = None, observed: np.ndarray | None = None,
+              title: str = "") -> Path:
+    """Left: the map with the trajectory. Middle and right: the painted path and goal channels."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    h, w = labels.shape
+    rgb = np.array([[label_colour(label_names[i]) for i in row] for row in labels])
+    if observed is not None:
+        rgb = np.where(observed[..., None], rgb, 0.55 * rgb + 0.45 * 0.75)
+    panels = 1 + (path_map is not None) + (goal_map is not None)
+    fig, axes = plt.subplots(1, panels, figsize=(4 * panels, 4.4), squeeze=False)
+    ax = axes[0, 0]
+    ax.imshow(rgb, interpolation="nearest")
+    for r in range(h):
+        for c in range(w):
+            name = label_names[labels[r, c]]
+            if name not in BASE_COLOURS:
+                ax.text(c, r, name[:3], ha="center", va="center", fontsize=6)
+    if trajectory:
+        t = np.asarray(trajectory)
+        ax.plot(t[:, 1], t[:, 0], "-", color="tab:red", lw=2)
+        ax.plot(t[0, 1], t[0, 0], "o", color="tab:blue", ms=8)
+        ax.plot(t[-1, 1], t[-1, 0], "*", color="tab:red", ms=12)
+    ax.set_title("map + trajectory", fontsize=9)
+    k = 1
+    for name, grid in (("painted path", path_map), ("painted goal", goal_map)):
+        if grid is None:
+            continue
+        axes[0, k].imshow(grid, cmap="magma", vmin=0, vmax=1, interpolation="nearest")
+        axes[0, k].set_title(name, fontsize=9)
+        k += 1
+    for a in axes[0]:
+        a.set_xticks([])
+        a.set_yticks([])
+    fig.suptitle(title, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+    return out

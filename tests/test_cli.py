@@ -1,0 +1,77 @@
+"""End-to-end CLI smoke test on a tiny model: episodes -> train -> resume -> eval -> plan -> viz."""
+
+import json
+
+import yaml
+from click.testing import CliRunner
+
+from film_pip.cli import main
+from tests.conftest import tiny_config_dict
+
+
+def test_cli_end_to_end(tmp_path):
+    runner = CliRunner()
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(yaml.safe_dump(tiny_config_dict(tmp_path)))
+
+    res = runner.invoke(main, ["episodes", "compile", "--setting", "mo1g", "--n", "5", "--seed", "3", "--size", "8"])
+    assert res.exit_code == 0, res.output
+    eps = tmp_path / "eps.jsonl"
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 5
+    eps.write_text("\n".join(lines[:2] + ['{"format": 1, "id": "broken"', lines[2]]) + "\n")
+
+    res = runner.invoke(main, ["train", str(cfg), "train.max_steps=2"])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(main, ["train", str(cfg), "--resume"])  # continues 2 -> 4
+    assert res.exit_code == 0, res.output
+    assert "resumed from" in res.output
+    log = [json.loads(l) for l in (tmp_path / "run" / "log.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in log if "step" in r] == [1, 2, 3, 4]
+    assert (tmp_path / "run" / "final" / "planner_config.json").is_file()
+
+    out = tmp_path / "res.jsonl"
+    res = runner.invoke(main, ["eval", str(cfg), "--episodes", str(eps), "--output", str(out), "--quiet"])
+    assert res.exit_code == 0, res.output
+    assert "line 3" in res.output  # the broken line is reported, the rest runs
+    results = [json.loads(l) for l in out.read_text().splitlines()]
+    assert len(results) == 3
+    assert set(results[0]) == {"id", "success", "trajectory", "steps", "collisions", "replans",
+                               "denoiser_calls", "planning_seconds"}
+    assert all(r["collisions"] == 0 for r in results)
+    summary = json.loads((tmp_path / "res.summary.json").read_text())
+    assert summary["episodes"] == 3 and summary["invalid_lines"] == 1
+
+    res = runner.invoke(main, ["eval", str(cfg), "--episodes", str(eps), "--output", str(out), "--quiet"])
+    assert "resuming: 3 episodes already" in res.output
+    assert len(out.read_text().splitlines()) == 3  # nothing ran twice
+
+    res = runner.invoke(main, ["eval", str(cfg), "planner.type=oracle", "--episodes", str(eps),
+                               "--output", str(tmp_path / "oracle.jsonl"), "--quiet"])
+    assert res.exit_code == 0, res.output
+    assert json.loads((tmp_path / "oracle.summary.json").read_text())["executed_sr"] == 100.0
+
+    res = runner.invoke(main, ["plan", str(cfg), "--episodes", str(eps), "--out", str(tmp_path / "p.png")])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "p.png").stat().st_size > 1000
+
+    res = runner.invoke(main, ["viz", str(out), "--episodes", str(eps), "--out", str(tmp_path / "viz")])
+    assert res.exit_code == 0, res.output
+    assert len(list((tmp_path / "viz").glob("*.png"))) == 3
+
+
+def test_cli_config_error_is_one_line(tmp_path):
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(yaml.safe_dump(tiny_config_dict(tmp_path)))
+    res = CliRunner().invoke(main, ["train", str(cfg), "train.max_stepz=2"])
+    assert res.exit_code != 0
+    assert "train.max_stepz: unknown key" in res.output
+
+
+def test_missing_checkpoint_is_a_clear_error(tmp_path):
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(yaml.safe_dump(tiny_config_dict(tmp_path)))
+    eps = tmp_path / "e.jsonl"
+    eps.write_text(CliRunner().invoke(main, ["episodes", "compile", "--n", "1", "--size", "8"]).output)
+    res = CliRunner().invoke(main, ["eval", str(cfg), "--episodes", str(eps), "--output", str(tmp_path / "o.jsonl")])
+    assert res.exit_code != 0 and "no PIP checkpoint" in res.output

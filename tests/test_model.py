@@ -1,0 +1,117 @@
+import numpy as np
+import pytest
+import torch
+
+from adapters.compile.generator import generate_episodes
+from adapters.compile.task import CompileTask
+from adapters.compile.world import CompileWorld, CompileWorldConfig
+from film_pip.config import DataConfig, PIPModelSection
+from film_pip.models.pipeline_pip import PIPPipeline
+from film_pip.planners.pip import PIPConfig, PIPPlanner
+from film_pip.training import diffusion_loss
+
+
+@pytest.fixture()
+def tiny_data():
+    world = CompileWorld(CompileWorldConfig(size=(8, 8)))
+    return world.training_set(DataConfig(episodes=32, seed=0, phrasings="train"))
+
+
+def _pipe(cfg, encoder, data):
+    return PIPPipeline.create(cfg, encoder, data.vocabulary, data.size)
+
+
+def test_tiny_unet_loss_falls(tiny_model_cfg, onehot_encoder, tiny_data):
+    pipe = _pipe(tiny_model_cfg, onehot_encoder, tiny_data)
+    opt = torch.optim.AdamW(pipe.unet.parameters(), lr=3e-3)
+    idx = torch.arange(16)
+    losses = []
+    for step in range(30):
+        gen = torch.Generator().manual_seed(step % 2)  # two fixed noise draws
+        loss = diffusion_loss(pipe, tiny_data, idx, gen, 4.0, torch.device("cpu"))
+        loss.backward()
+        opt.step()
+        opt.zero_grad()
+        losses.append(loss.item())
+    assert np.mean(losses[-5:]) < 0.6 * np.mean(losses[:5])
+
+
+def test_canvas_is_concatenated_never_denoised(tiny_model_cfg, onehot_encoder, tiny_data):
+    pipe = _pipe(tiny_model_cfg, onehot_encoder, tiny_data)
+    seen = []
+    pipe.unet.register_forward_pre_hook(lambda m, args: seen.append(args[0].clone()))
+    ids = torch.from_numpy(tiny_data.labels[:2].astype("int64"))
+    out, calls = pipe(ids, ["Go to the apple."] * 2, num_inference_steps=3)
+    canvas = pipe.encode_canvas(ids)
+    assert calls == 3 and out.shape == (2, 2, 8, 8)
+    assert pipe.unet.config.in_channels == canvas.shape[1] + 2 and pipe.unet.config.out_channels == 2
+    for x in seen:  # every step sees the same, untouched canvas in front of the noisy plan
+        assert torch.equal(x[:, : canvas.shape[1]], canvas)
+    assert not torch.equal(seen[0][:, canvas.shape[1]:], seen[-1][:, canvas.shape[1]:])
+
+
+@pytest.mark.parametrize("fp16", [False, True])
+def test_save_load_round_trip_gives_identical_plans(tmp_path, tiny_model_cfg, onehot_encoder, tiny_data, fp16):
+    pipe = _pipe(tiny_model_cfg, onehot_encoder, tiny_data)
+    if fp16:  # what is shipped is fp16: compare against the same rounding
+        pipe.unet = pipe.unet.half().float()
+    pipe.save_pretrained(tmp_path / "ckpt", fp16=fp16)
+    assert (tmp_path / "ckpt" / "unet" / "diffusion_pytorch_model.safetensors").is_file()
+    assert not list((tmp_path / "ckpt").rglob("*.bin")) and not list((tmp_path / "ckpt").rglob("*.pt"))
+    loaded = PIPPipeline.from_pretrained(tmp_path / "ckpt")
+    ep = generate_episodes("mo1g", 3, seed=4, size=(8, 8))
+    reqs = [CompileTask(e).plan_request() for e in ep]
+    a = PIPPlanner(PIPConfig(num_inference_steps=4, seed=9), pipeline=pipe).plan_batch(reqs)
+    b = PIPPlanner(PIPConfig(num_inference_steps=4, seed=9), pipeline=loaded).plan_batch(reqs)
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x.raw, y.raw)
+        assert x.actions == y.actions
+
+
+@pytest.mark.parametrize("scheduler", ["ddim", "dpm", "unipc"])
+def test_any_step_count_and_solver(tiny_model_cfg, onehot_encoder, tiny_data, scheduler):
+    pipe = _pipe(tiny_model_cfg, onehot_encoder, tiny_data)
+    ids = torch.from_numpy(tiny_data.labels[:1].astype("int64"))
+    for steps in (1, 3, 7):
+        out, calls = pipe(ids, ["Go to the apple."], num_inference_steps=steps, scheduler=scheduler)
+        assert calls == steps and torch.isfinite(out).all()
+
+
+def test_warm_start_runs_fewer_steps(tiny_model_cfg, onehot_encoder, tiny_data):
+    pipe = _pipe(tiny_model_cfg, onehot_encoder, tiny_data)
+    ids = torch.from_numpy(tiny_data.labels[:2].astype("int64"))
+    cold, calls = pipe(ids, ["Go to the apple."] * 2, num_inference_steps=10)
+    warm, warm_calls = pipe(ids, ["Go to the apple."] * 2, num_inference_steps=10, init=cold, strength=0.3)
+    assert calls == 10 and warm_calls == 3
+
+
+def test_unseen_object_name_is_embedded_not_rejected(tiny_model_cfg, minilm_encoder, tiny_data):
+    pipe = _pipe(tiny_model_cfg, minilm_encoder, tiny_data)
+    ep = generate_episodes("mo1g", 1, seed=2, size=(8, 8), vocabulary=["kiwi", "mango", "papaya", "fig",
+                                                                        "lime", "pear", "plum", "date"])[0]
+    plan = PIPPlanner(PIPConfig(num_inference_steps=2), pipeline=pipe).plan(CompileTask(ep).plan_request())
+    assert "kiwi" in pipe.vocabulary and plan.waypoints
+
+
+def test_paper_layout_is_a_valid_config():
+    from film_pip.models.modeling_pip import build_unet
+
+    cfg = PIPModelSection(block_out_channels=[256, 512, 1024], cross_attention_dim=1024, attention_head_dim=8)
+    with torch.device("meta"):
+        unet = build_unet(cfg, label_dim=512, token_dim=512, sample_size=48)
+    assert unet.config.in_channels == 514 and unet.config.out_channels == 2
+    assert unet.config.encoder_hid_dim == 512 and unet.config.cross_attention_dim == 1024
+
+
+def test_ablations_build_and_sample(onehot_encoder, tiny_data):
+    from tests.conftest import TINY_MODEL
+
+    for change in ({"goal_channel": False}, {"map_input": "vector"}):
+        cfg = PIPModelSection(**{**TINY_MODEL, **change})
+        pipe = _pipe(cfg, onehot_encoder, tiny_data)
+        ids = torch.from_numpy(tiny_data.labels[:2].astype("int64"))
+        out, _ = pipe(ids, ["Go to the apple."] * 2, num_inference_steps=2)
+        assert out.shape[1] == (1 if change.get("goal_channel") is False else 2)
+        loss = diffusion_loss(pipe, tiny_data, torch.arange(4), torch.Generator().manual_seed(0), 4.0,
+                              torch.device("cpu"))
+        loss.backward()

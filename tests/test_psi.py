@@ -1,0 +1,104 @@
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from film_pip.grid import bfs_distances, step_cell
+from film_pip.psi import trace_grid4
+
+
+@st.composite
+def problems(draw):
+    h = draw(st.integers(2, 12))
+    w = draw(st.integers(2, 12))
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    passable = rng.random((h, w)) > draw(st.floats(0.0, 0.6))
+    agent = (int(rng.integers(h)), int(rng.integers(w)))
+    noise = draw(st.sampled_from(["uniform", "nan", "extreme", "flat"]))
+    path = rng.random((h, w))
+    goal = rng.random((h, w))
+    if noise == "nan":
+        path[rng.random((h, w)) < 0.3] = np.nan
+        goal[rng.random((h, w)) < 0.3] = np.nan
+    elif noise == "extreme":
+        path = path * 40 - 20
+        goal = goal * 40 - 20
+    elif noise == "flat":
+        path[:] = 0.0
+        goal[:] = 0.0
+    use_goal = draw(st.booleans())
+    return passable, agent, path, goal if use_goal else None
+
+
+@settings(max_examples=300, deadline=None)
+@given(problems())
+def test_any_painting_gives_a_valid_route(problem):
+    passable, agent, path, goal = problem
+    res = trace_grid4(path, goal, passable, agent)
+    assert res.waypoints[0] == agent
+    cell = agent
+    for action, nxt in zip(res.actions, res.waypoints[1:]):
+        cell = step_cell(cell, action)
+        assert cell == nxt
+        assert 0 <= cell[0] < passable.shape[0] and 0 <= cell[1] < passable.shape[1]
+        assert passable[cell], "psi stepped into an obstacle"
+    assert len(res.actions) == len(res.waypoints) - 1
+    reach = bfs_distances(passable | _at(passable.shape, agent), agent) >= 0
+    assert reach[res.goal]
+
+
+def _at(shape, cell):
+    m = np.zeros(shape, bool)
+    m[cell] = True
+    return m
+
+
+def test_clean_painted_path_is_followed_without_repair():
+    passable = np.ones((5, 5), bool)
+    passable[1:4, 2] = False
+    path = np.zeros((5, 5))
+    for c in [(2, 0), (1, 0), (0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (1, 4), (2, 4)]:
+        path[c] = 1.0
+    goal = np.zeros((5, 5))
+    goal[2, 4] = 1.0
+    res = trace_grid4(path, goal, passable, (2, 0))
+    assert res.waypoints[-1] == (2, 4) and res.repairs == 0 and not res.fallback
+    assert len(res.actions) == 8
+
+
+def test_broken_path_is_repaired_and_counted():
+    passable = np.ones((4, 6), bool)
+    path = np.zeros((4, 6))
+    path[1, :2] = 1.0
+    path[1, 4:] = 1.0  # a gap at columns 2-3
+    goal = np.zeros((4, 6))
+    goal[1, 5] = 1.0
+    res = trace_grid4(path, goal, passable, (1, 0))
+    assert res.waypoints[-1] == (1, 5) and res.repairs == 1 and not res.fallback
+
+
+def test_path_painted_through_obstacle_never_enters_it():
+    passable = np.ones((3, 5), bool)
+    passable[1, 2] = False
+    path = np.zeros((3, 5))
+    path[1, :] = 1.0
+    goal = np.zeros((3, 5))
+    goal[1, 4] = 1.0
+    res = trace_grid4(path, goal, passable, (1, 0))
+    assert (1, 2) not in res.waypoints and res.waypoints[-1] == (1, 4) and res.repairs == 1
+
+
+def test_unreachable_goal_falls_back():
+    passable = np.ones((3, 5), bool)
+    passable[:, 2] = False
+    goal = np.zeros((3, 5))
+    goal[1, 4] = 1.0
+    res = trace_grid4(np.zeros((3, 5)), goal, passable, (1, 0))
+    assert res.fallback and res.repairs == 1 and res.goal[1] < 2
+
+
+def test_without_goal_channel_follows_paint_to_its_end():
+    passable = np.ones((3, 6), bool)
+    path = np.zeros((3, 6))
+    path[0, :5] = 1.0
+    res = trace_grid4(path, None, passable, (0, 0))
+    assert res.waypoints[-1] == (0, 4)

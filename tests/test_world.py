@@ -1,0 +1,83 @@
+import numpy as np
+from gymnasium.utils.env_checker import check_env
+
+from adapters.compile import CompileEnv
+from adapters.compile.episodes import parse_episode
+from adapters.compile.generator import generate_episodes
+from adapters.compile.task import CompileTask
+from film_pip.config import OnTheFlyConfig
+from film_pip.onthefly import run_lockstep
+from film_pip.planners.fmm import FMMPlanner
+from film_pip.planners.oracle import OraclePlanner
+from tests.test_episodes import GOLDEN
+
+
+def test_check_env_both_settings():
+    for setting in ("mo1g", "p-mo2g"):
+        check_env(CompileEnv(setting=setting), skip_render_check=True)
+
+
+def test_gym_registered_ids():
+    import gymnasium as gym
+
+    env = gym.make("film_pip/CompILE-P-MO2G-v0")
+    obs, info = env.reset(seed=3)
+    assert obs["labels"].shape == (16, 16) and "unknown" in info["label_names"]
+
+
+def test_collision_is_refused_and_counted():
+    task = CompileTask(parse_episode(GOLDEN))
+    task.agent = (5, 4)
+    task.step(3)  # right, into the obstacle at (5, 5)
+    assert task.agent == (5, 4) and task.collisions == 1 and not task.success
+
+
+def test_partial_observability_hides_far_cells():
+    ep = generate_episodes("p-mo2g", 1, seed=0)[0]
+    task = CompileTask(ep)
+    labels = task.labels()
+    assert task.label_names[labels[task.target_cell]] == "unknown"
+    assert not task.target_seen
+    # walking the expert path reveals the target by the reference at the latest
+    path = task.expert_path()
+    ref_index = path.index(task.reference_cell)
+    from film_pip.grid import move_action
+    for a, b in zip(path[:ref_index], path[1:ref_index + 1]):
+        task.step(move_action(a, b))
+    assert task.target_seen
+
+
+def _run(planner, setting, n=30, seed=11):
+    eps = generate_episodes(setting, n, seed=seed)
+    tasks = [CompileTask(e) for e in eps]
+    stats = run_lockstep(tasks, planner, OnTheFlyConfig(replan_every=1))
+    return tasks, stats
+
+
+def test_oracle_solves_everything_by_the_shortest_path():
+    for setting in ("mo1g", "p-mo2g"):
+        tasks, _ = _run(OraclePlanner(), setting)
+        assert all(t.success for t in tasks)
+
+
+def test_fmm_solves_mo1g_and_p_mo2g():
+    for setting in ("mo1g", "p-mo2g"):
+        tasks, stats = _run(FMMPlanner(), setting)
+        assert np.mean([t.success for t in tasks]) == 1.0, setting
+        assert sum(t.collisions for t in tasks) == 0
+
+
+def test_unreachable_target_is_a_failure_not_a_crash():
+    ep = parse_episode(GOLDEN.replace('"obstacles": [[5, 5], [6, 5]]',
+                                      '"obstacles": [[9, 2], [11, 2], [10, 1], [10, 3]]'))
+    tasks = [CompileTask(ep)]
+    stats = run_lockstep(tasks, FMMPlanner(), OnTheFlyConfig())
+    assert not tasks[0].success and stats[0].stopped
+
+
+def test_n_shot_limits_plans():
+    tasks, stats = _run(FMMPlanner(), "p-mo2g", n=10)
+    eps = generate_episodes("p-mo2g", 10, seed=11)
+    tasks = [CompileTask(e) for e in eps]
+    stats = run_lockstep(tasks, FMMPlanner(), OnTheFlyConfig(shots=1))
+    assert all(s.replans == 1 for s in stats)
