@@ -106,8 +106,9 @@ def table2(args) -> None:
             continue
         tag = f"{args.setting}-" + name.replace(" ", "").replace("-", "minus").lower()
         rows[name] = run_row(config, overrides + args.overrides, eps, tag)
-    held = episode_file(args.setting, args.n, "heldout")
-    rows["PIP (held-out phrasings)"] = run_row(config, args.overrides, held, f"{args.setting}-pip-heldout")
+    if not args.rows or "heldout" in args.rows:
+        held = episode_file(args.setting, args.n, "heldout")
+        rows["PIP (held-out phrasings)"] = run_row(config, args.overrides, held, f"{args.setting}-pip-heldout")
     name = f"table2-{args.setting}"
     old = json.loads((RESULTS / f"{name}.json").read_text())["rows"] if (RESULTS / f"{name}.json").is_file() else {}
     save(name, {"setting": args.setting, "episodes": args.n, "rows": {**old, **rows}})
@@ -116,11 +117,10 @@ def table2(args) -> None:
 def table5(args) -> None:
     config = "configs/compile-p-mo2g.yaml"
     eps = episode_file("p-mo2g", args.n)
-    modes = {
+    modes = {  # the shipped default (on the fly, replan on change, warm) is Table 2's PIP row
         "1-shot": ["onthefly.shots=1"],
         "2-shot": ["onthefly.shots=2"],
         "on-the-fly": ["onthefly.replan_every=1", "onthefly.trigger=always"],
-        "on-the-fly, changed trigger": ["onthefly.trigger=changed"],
     }
     rows = {}
     for mode, overrides in modes.items():

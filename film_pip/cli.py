@@ -147,7 +147,7 @@ def viz(results: str, episodes_file: str, out_dir: str, limit: int) -> None:
             continue
         task = CompileTask(eps[res["id"]])
         path = draw_plan(task.true_labels(), task.label_names, Path(out_dir) / f"{res['id']}.png",
-                         trajectory=res["trajectory"],
+                         trajectory=res["trajectory"], target=task.target_cell,
                          title=f"{res['id']}: {'success' if res['success'] else 'failure'}, {res['steps']} steps")
         written += 1
         click.echo(str(path))

@@ -50,6 +50,12 @@ class OnTheFlyConfig(StrictModel):
         description="'always' replans every replan_every steps; 'changed' only when the observation "
         "changed what matters (target seen, new obstacle on the route) or the route ran out",
     )
+    cold_on_target_seen: bool = Field(
+        True, description="replan from noise, not warm, on the step that first reveals the target"
+    )
+    retries: int = Field(
+        2, ge=0, description="fresh replans (from noise) allowed when a plan gives no move before stopping"
+    )
 
 
 class EvalConfig(StrictModel):

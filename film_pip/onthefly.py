@@ -6,6 +6,10 @@ batch; then every episode executes the next move of its route. An episode replan
 - ``trigger: changed``: when a move revealed the target or an obstacle on the remaining route;
 - in both, when its route has run out, or the next move would enter a cell now known to be blocked.
 With ``shots: n`` the episode gets n plans and executes each to its end (Table 5's 1-shot, 2-shot).
+
+A replan is warm (the planner may start from the previous plan) unless the last move revealed the
+target (``cold_on_target_seen``) or the previous plan gave no move at all: then it starts afresh,
+up to ``retries`` times in a row, before the agent stops.
 """
 
 from __future__ import annotations
@@ -62,13 +66,16 @@ def run_lockstep(tasks: list[GridTask], planner: Planner, cfg: OnTheFlyConfig) -
     need = [True] * n
     fresh = [False] * n  # a plan was made this round and nothing executed yet
     since = [0] * n
+    cold = [False] * n  # the next plan must not start from the previous one
+    retries = [0] * n
     while True:
         active = [i for i in range(n) if not tasks[i].done and not stats[i].stopped]
         if not active:
             return stats
         want = [i for i in active if need[i]]
         if want:
-            plans = planner.plan_batch([tasks[i].plan_request(previous=stats[i].last_plan) for i in want])
+            plans = planner.plan_batch([
+                tasks[i].plan_request(previous=None if cold[i] else stats[i].last_plan) for i in want])
             for i, plan in zip(want, plans):
                 s = stats[i]
                 s.replans += 1
@@ -78,23 +85,29 @@ def run_lockstep(tasks: list[GridTask], planner: Planner, cfg: OnTheFlyConfig) -
                 s.fallbacks += int(plan.fallback)
                 s.first_plan = s.first_plan or plan
                 s.last_plan = plan
-                routes[i], need[i], fresh[i], since[i] = list(plan.actions), False, True, 0
+                routes[i], need[i], fresh[i], since[i], cold[i] = list(plan.actions), False, True, 0, False
         for i in active:
             task, s = tasks[i], stats[i]
             out_of_shots = cfg.shots is not None and s.replans >= cfg.shots
             blocked = bool(routes[i]) and task.is_known_blocked(step_cell(task.agent, routes[i][0]))
             if not routes[i] or blocked:
-                if fresh[i] or out_of_shots:
-                    s.stopped = True  # a new plan that cannot move: stop, as the world's Stop
+                if out_of_shots:
+                    s.stopped = True
+                elif fresh[i] and (cfg.shots is not None or retries[i] >= cfg.retries):
+                    s.stopped = True  # fresh plans that cannot move: stop, as the world's Stop
                 else:
+                    retries[i] += int(fresh[i])
+                    cold[i] = cold[i] or fresh[i]
                     need[i] = True
                 continue
             action = routes[i].pop(0)
             info = task.step(action)
-            fresh[i] = False
+            fresh[i], retries[i] = False, 0
             since[i] += 1
             if cfg.shots is not None:
                 continue
+            if info.get("target_revealed") and cfg.cold_on_target_seen:
+                cold[i] = need[i] = True
             if cfg.trigger == "always" and since[i] >= cfg.replan_every:
                 need[i] = True
             elif cfg.trigger == "changed" and (

@@ -27,7 +27,7 @@ def label_colour(name: str) -> tuple[float, float, float]:
 def draw_plan(labels: np.ndarray, label_names: list[str], out: str | Path, *,
               path_map: np.ndarray | None = None, goal_map: np.ndarray | None = None,
               trajectory: list | None = None, observed: np.ndarray | None = None,
-              title: str = "") -> Path:
+              target: tuple[int, int] | None = None, title: str = "") -> Path:
     """Left: the map with the trajectory. Middle and right: the painted path and goal channels."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -49,7 +49,9 @@ def draw_plan(labels: np.ndarray, label_names: list[str], out: str | Path, *,
         ax.plot(t[:, 1], t[:, 0], "-", color="tab:red", lw=2)
         ax.plot(t[0, 1], t[0, 0], "o", color="tab:blue", ms=8)
         ax.plot(t[-1, 1], t[-1, 0], "*", color="tab:red", ms=12)
-    ax.set_title("map + trajectory", fontsize=9)
+    if target is not None:
+        ax.plot(target[1], target[0], "s", mfc="none", mec="tab:green", ms=13, mew=2.5)
+    ax.set_title("map + trajectory (target boxed)" if target is not None else "map + trajectory", fontsize=9)
     k = 1
     for name, grid in (("painted path", path_map), ("painted goal", goal_map)):
         if grid is None:

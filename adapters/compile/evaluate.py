@@ -52,8 +52,9 @@ def plan_metrics(task: CompileTask, stats: RunStats) -> dict:
 def draw_episode(task: CompileTask, stats: RunStats, path: Path) -> Path:
     plan = stats.first_plan
     status = "success" if task.success else "failure"
+    start = CompileTask(task.episode)  # the map as it was at the start, with the target visible
     return draw_plan(
-        task.true_labels(), task.label_names, path,
+        start.true_labels(), task.label_names, path, target=task.target_cell,
         path_map=plan.path_map if plan else None, goal_map=plan.goal_map if plan else None,
         trajectory=task.trajectory, observed=task.observed,
         title=f"{task.episode.id}: {task.episode.instruction}\n{status} in {task.steps} steps, "

@@ -77,6 +77,8 @@ class CompileTask:
         if self.episode.reference:
             hints["reference"] = self.episode.reference
             hints["direction"] = compass_direction(self.reference_cell, self.target_cell)  # type: ignore[arg-type]
+        if self.episode.view_radius is not None:
+            hints["view_radius"] = self.episode.view_radius
         return hints
 
     def plan_request(self, previous=None) -> PlanRequest:

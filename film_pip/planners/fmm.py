@@ -22,7 +22,8 @@ from film_pip.types import Plan, PlanRequest
 class FMMConfig(TypedConfig):
     type: Literal["fmm"] = "fmm"
     sector_degrees: float = 67.5  # how far off the instructed direction a frontier may lie
-    reference_radius: int = 6     # reference counts as visited once this window is observed
+    reference_radius: int = 6  # reference counts as visited once this window around it is observed
+    # (the world's goal_hints['view_radius'] overrides it: standing on the reference reveals exactly that)
 
 
 def geodesic_distance(passable: np.ndarray, goal: Cell) -> np.ndarray:
@@ -92,7 +93,7 @@ class FMMPlanner(Planner):
             return targets[0]
         refs = request.cells_labelled(hints.get("reference", ""))
         if refs and request.observed is not None:
-            ref, r = refs[0], self.config.reference_radius
+            ref, r = refs[0], int(hints.get("view_radius", self.config.reference_radius))
             window = request.observed[max(0, ref[0] - r): ref[0] + r + 1, max(0, ref[1] - r): ref[1] + r + 1]
             if not window.all() and request.agent != ref:
                 return ref

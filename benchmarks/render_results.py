@@ -1,0 +1,122 @@
+"""Render benchmarks/RESULTS.md from the JSON files in benchmarks/results/ and the training logs.
+
+    python benchmarks/render_results.py
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "benchmarks" / "results"
+
+PAPER_T2 = {  # Table 2 of the paper: SR, GD, precision, recall, F1
+    "mo1g": {"Ours": (99.50, 0.03, 99.63, 99.42, 99.52), "Ours - o": (0.0, 9.65, 2.38, 74.19, 4.61),
+             "Ours - g": (97.40, 0.23, 99.70, 96.64, 98.15)},
+    "p-mo2g": {"Ours": (99.90, 0.002, 93.34, 96.48, 94.88), "Ours - o": (0.0, 10.99, 1.72, 73.48, 3.36),
+               "Ours - g": (11.45, 6.38, 21.95, 20.64, 21.2)},
+}
+PAPER_T5 = {"1-shot": (28.60, 4.05, 31.07, 33.16, 32.08), "2-shot": (54.70, 2.33, 47.97, 51.52, 49.68),
+            "on-the-fly": (99.90, 0.002, 93.34, 96.48, 94.88)}
+PAPER_NAME = {"PIP": "Ours", "PIP - o": "Ours - o", "PIP - g": "Ours - g"}
+
+
+def _load(name: str) -> dict | None:
+    p = RESULTS / f"{name}.json"
+    return json.loads(p.read_text()) if p.is_file() else None
+
+
+def _fmt(v, digits=2):
+    return "–" if v is None else (f"{v:.{digits}f}" if isinstance(v, float) else str(v))
+
+
+def quality_table(rows: dict, paper: dict | None = None) -> list[str]:
+    out = ["| row | executed SR | SR (coverage) | GD | path prec. | path rec. | path F1 | collisions | psi repairs "
+           "| denoiser calls / ep. | planning s / ep. | paper SR / GD / prec. / rec. / F1 |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, r in rows.items():
+        ref = (paper or {}).get(PAPER_NAME.get(name, name.split(",")[0]))
+        ref_s = " / ".join(_fmt(x) for x in ref) if ref else ""
+        out.append(f"| {name} | {_fmt(r['executed_sr'])} | {_fmt(r['coverage_sr'])} | {_fmt(r['gd'])} | "
+                   f"{_fmt(r['path_precision'])} | {_fmt(r['path_recall'])} | {_fmt(r['path_f1'])} | "
+                   f"{r['collisions']} | {r['psi_repairs']} | {_fmt(r['denoiser_calls_mean'], 1)} | "
+                   f"{_fmt(r['planning_seconds_mean'], 3)} | {ref_s} |")
+    return out
+
+
+def commands(rows: dict) -> list[str]:
+    return ["", "<details><summary>per-row commands</summary>", ""] + \
+        [f"- {name}: `{r['command']}`" for name, r in rows.items()] + ["", "</details>"]
+
+
+def learning_curves() -> list[str]:
+    out = []
+    logs = RESULTS / "train-logs"
+    for run in sorted((ROOT / "runs").glob("*/log.jsonl")):  # keep a tracked copy of each log
+        logs.mkdir(parents=True, exist_ok=True)
+        (logs / f"{run.parent.name}.jsonl").write_text(run.read_text())
+    for log in sorted(logs.glob("*.jsonl")):
+        evals = [json.loads(l)["eval"] for l in log.read_text().splitlines() if '"eval"' in l]
+        if not evals:
+            continue
+        out += ["", f"**{log.stem}**", "",
+                "| step | wall (min) | executed SR | path F1 |", "|---|---|---|---|"]
+        out += [f"| {e['step']} | {e['wall_seconds'] / 60:.1f} | {e['executed_sr']:.1f} | {e['path_f1']:.1f} |"
+                for e in evals]
+    return out
+
+
+def main() -> None:
+    lines = ["# film-pip benchmark results", "",
+             "Every figure below comes from `benchmarks/` scripts; each section names its command and machine.",
+             "Regenerate this file with `python benchmarks/render_results.py` after running the benchmarks.", ""]
+    intro = (ROOT / "benchmarks" / "NOTES.md")
+    if intro.is_file():
+        lines += intro.read_text().strip().splitlines() + [""]
+    for setting in ("mo1g", "p-mo2g"):
+        t2 = _load(f"table2-{setting}")
+        if t2:
+            lines += [f"## Table 2 analog: {setting.upper()} ({t2['episodes']} episodes)", "",
+                      f"Command: `{t2['command']}` · machine: {t2['machine']} · {t2['date']}", ""]
+            lines += quality_table(t2["rows"], PAPER_T2[setting]) + commands(t2["rows"]) + [""]
+    t5 = _load("table5")
+    if t5:
+        lines += [f"## Table 5 analog: P-MO2G planning modes ({t5['episodes']} episodes)", "",
+                  f"Command: `{t5['command']}` · machine: {t5['machine']} · {t5['date']}", ""]
+        lines += quality_table(t5["rows"], PAPER_T5) + commands(t5["rows"]) + [""]
+    rc = _load("replan-cost")
+    if rc:
+        lines += [f"## Replanning cost in P-MO2G ({rc['episodes']} episodes, one run)", "",
+                  f"Command: `{rc['command']}` · machine: {rc['machine']} · {rc['date']}", ""]
+        lines += quality_table(rc["rows"]) + commands(rc["rows"]) + [""]
+        names = list(rc["rows"])
+        base = rc["rows"][names[0]]["denoiser_calls_mean"]
+        for n in names[1:]:
+            r = rc["rows"][n]
+            lines.append(f"- {n}: {base / max(r['denoiser_calls_mean'], 1e-9):.1f}x fewer denoiser calls, "
+                         f"SR {r['executed_sr'] - rc['rows'][names[0]]['executed_sr']:+.1f} pp, "
+                         f"{rc['rows'][names[0]]['planning_seconds_mean'] / max(r['planning_seconds_mean'], 1e-9):.1f}x "
+                         "less planning time")
+        lines.append("")
+    sp = _load("speed")
+    if sp:
+        lines += ["## Speed on this CPU", "", f"Command: `{sp['command']}` · machine: {sp['machine']} · {sp['date']}",
+                  f"Baseline: {sp['baseline']}. Medians over repeats.", "",
+                  "| planner | ms / plan, batch 1 | ratio to FMM, batch 1 | plans / s, batch 64 |", "|---|---|---|---|"]
+        for name, r in sp["rows"].items():
+            lines.append(f"| {name} | {r.get('ms_per_plan_batch1', r.get('ms_per_plan')):.2f} | "
+                         f"{r.get('ratio_to_fmm_batch1', r.get('ratio_to_fmm')):.1f} | "
+                         f"{_fmt(r.get('plans_per_s_batch64'), 1)} |")
+        lines.append("")
+    curves = learning_curves()
+    if curves:
+        lines += ["## Learning curves", "",
+                  "Executed SR of the EMA weights on 128 fresh held-out episodes (5 DDIM steps), logged during "
+                  "`film-pip train`; wall time on this CPU."] + curves + [""]
+    (ROOT / "benchmarks" / "RESULTS.md").write_text("\n".join(lines).rstrip() + "\n")
+    print("wrote benchmarks/RESULTS.md")
+
+
+if __name__ == "__main__":
+    main()
