@@ -67,6 +67,19 @@ def learning_curves() -> list[str]:
     return out
 
 
+def training_times() -> list[str]:
+    out = ["## Training wall time of the shipped checkpoints", "",
+           "From each checkpoint's `planner_config.json` (`training`), written by `film-pip train`. Both ran on "
+           "this 2-core CPU, partly sharing it with other jobs, so these are upper bounds.", "",
+           "| checkpoint | command | steps | training states | wall (min) | size |", "|---|---|---|---|---|---|"]
+    for cfg in sorted((ROOT / "film_pip" / "checkpoints").glob("*/planner_config.json")):
+        t = json.loads(cfg.read_text()).get("training", {})
+        size = sum(p.stat().st_size for p in cfg.parent.rglob("*") if p.is_file()) / 1e6
+        out.append(f"| {cfg.parent.name} | `film-pip train configs/{cfg.parent.name}.yaml` | {t.get('steps')} | "
+                   f"{t.get('states')} | {t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")
+    return out + [""]
+
+
 def main() -> None:
     lines = ["# film-pip benchmark results", "",
              "Every figure below comes from `benchmarks/` scripts; each section names its command and machine.",
@@ -109,6 +122,7 @@ def main() -> None:
                          f"{r.get('ratio_to_fmm_batch1', r.get('ratio_to_fmm')):.1f} | "
                          f"{_fmt(r.get('plans_per_s_batch64'), 1)} |")
         lines.append("")
+    lines += training_times()
     curves = learning_curves()
     if curves:
         lines += ["## Learning curves", "",

@@ -12,7 +12,7 @@ planner:
   checkpoint: builtin:compile-p-mo2g
   num_inference_steps: 5
   scheduler: ddim
-  warm_start: true
+  warm_start: false  # measured: warm replans lost 4 pp SR at equal calls under the changed trigger
   warm_strength: 0.4
 text_encoder:
   type: minilm
@@ -30,10 +30,11 @@ data:
   episodes: 12000
   seed: 2
   states_per_episode: 3
+  offpath_states: 2  # short random detours off the expert path, labelled from there
   phrasings: train
 train:
   output_dir: runs/compile-p-mo2g
-  max_steps: 1800
+  max_steps: 1500
   batch_size: 64
   learning_rate: 0.001
   warmup_steps: 100

@@ -130,7 +130,8 @@ def plan(config: str, overrides: tuple[str, ...], episodes_file: str, index: int
 @click.option("--episodes", "episodes_file", required=True, type=click.Path(exists=True, dir_okay=False))
 @click.option("--out", "out_dir", default="viz", help="folder for one PNG per episode")
 @click.option("--limit", type=int, default=20)
-def viz(results: str, episodes_file: str, out_dir: str, limit: int) -> None:
+@click.option("--gif", is_flag=True, help="also write an animated GIF of each episode")
+def viz(results: str, episodes_file: str, out_dir: str, limit: int, gif: bool) -> None:
     """Draw result trajectories on their maps (no planner needed)."""
     from adapters.compile.episodes import read_episodes
     from adapters.compile.task import CompileTask
@@ -151,6 +152,12 @@ def viz(results: str, episodes_file: str, out_dir: str, limit: int) -> None:
                          title=f"{res['id']}: {'success' if res['success'] else 'failure'}, {res['steps']} steps")
         written += 1
         click.echo(str(path))
+        if gif:
+            from film_pip.viz import episode_gif
+
+            click.echo(str(episode_gif(task.true_labels(), task.label_names, res["trajectory"],
+                                       Path(out_dir) / f"{res['id']}.gif", target=task.target_cell,
+                                       title=res["id"])))
 
 
 @main.command()

@@ -69,6 +69,10 @@ class DataConfig(StrictModel):
     episodes_file: str | None = Field(None, description="train on a JSONL episode file instead")
     seed: int = 1
     states_per_episode: int = Field(1, ge=1, description="training states sampled along each expert path")
+    offpath_states: int = Field(
+        0, ge=0, description="extra states per episode reached by a short random detour off the expert "
+        "path, labelled with the expert's route from there (counters on-the-fly drift)")
+    max_detour: int = Field(4, ge=1, description="longest random detour of an off-path state")
     phrasings: Literal["train", "heldout", "canonical"] = "train"
 
 

@@ -67,3 +67,23 @@ def draw_plan(labels: np.ndarray, label_names: list[str], out: str | Path, *,
     fig.savefig(out, dpi=90)
     plt.close(fig)
     return out
+
+
+def episode_gif(labels: np.ndarray, label_names: list[str], trajectory: list, out: str | Path, *,
+                observed_per_step: list[np.ndarray] | None = None, target: tuple[int, int] | None = None,
+                title: str = "", fps: int = 4) -> Path:
+    """An animated GIF of an episode: the trajectory growing one move per frame."""
+    import imageio.v3 as iio
+
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    frames = []
+    tmp = out.with_suffix(".frame.png")
+    for k in range(1, len(trajectory) + 1):
+        obs = observed_per_step[k - 1] if observed_per_step else None
+        draw_plan(labels, label_names, tmp, trajectory=trajectory[:k], observed=obs, target=target,
+                  title=f"{title}\nstep {k - 1}")
+        frames.append(iio.imread(tmp))
+    tmp.unlink(missing_ok=True)
+    iio.imwrite(out, np.stack(frames), duration=1000 // fps, loop=0)
+    return out

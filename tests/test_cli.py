@@ -55,9 +55,11 @@ def test_cli_end_to_end(tmp_path):
     assert res.exit_code == 0, res.output
     assert (tmp_path / "p.png").stat().st_size > 1000
 
-    res = runner.invoke(main, ["viz", str(out), "--episodes", str(eps), "--out", str(tmp_path / "viz")])
+    res = runner.invoke(main, ["viz", str(out), "--episodes", str(eps), "--out", str(tmp_path / "viz"), "--gif",
+                               "--limit", "2"])
     assert res.exit_code == 0, res.output
-    assert len(list((tmp_path / "viz").glob("*.png"))) == 3
+    assert len(list((tmp_path / "viz").glob("*.png"))) == 2
+    assert len(list((tmp_path / "viz").glob("*.gif"))) == 2
 
 
 def test_cli_config_error_is_one_line(tmp_path):

@@ -115,3 +115,21 @@ def test_ablations_build_and_sample(onehot_encoder, tiny_data):
         loss = diffusion_loss(pipe, tiny_data, torch.arange(4), torch.Generator().manual_seed(0), 4.0,
                               torch.device("cpu"))
         loss.backward()
+
+
+def test_offpath_states_are_labelled_from_where_the_agent_stands():
+    from film_pip.grid import bfs_distances
+
+    world = CompileWorld(CompileWorldConfig(setting="p-mo2g"))
+    base = world.training_set(DataConfig(episodes=20, seed=0))
+    more = world.training_set(DataConfig(episodes=20, seed=0, offpath_states=2))
+    assert len(more) > len(base)
+    agent_id = more.vocabulary.index("agent")
+    obstacle_id = more.vocabulary.index("obstacle")
+    for labels, path in zip(more.labels, more.path):
+        start = tuple(int(v) for v in np.argwhere(labels == agent_id)[0])
+        assert path[start] == 1  # every route starts where the agent is
+        cells = {tuple(c) for c in np.argwhere(path == 1)}
+        assert not any(labels[c] == obstacle_id for c in cells)
+        dist = bfs_distances(path.astype(bool), start)
+        assert all(dist[c] >= 0 for c in cells)  # one connected route

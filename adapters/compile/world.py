@@ -13,7 +13,7 @@ from adapters.compile.generator import VOCABULARY, generate_episodes
 from adapters.compile.task import CompileTask
 from film_pip.config import DataConfig, TypedConfig
 from film_pip.data import DatasetBuilder, PlanDataset
-from film_pip.grid import move_action
+from film_pip.grid import canonical_path, in_grid, move_action, step_cell
 from film_pip.types import SPECIAL_LABELS
 
 
@@ -69,6 +69,8 @@ class CompileWorld:
         builder = DatasetBuilder(self.vocabulary())
         for ep in episodes:
             self.add_expert_states(builder, ep, rng, data.states_per_episode)
+            for _ in range(data.offpath_states):
+                self.add_offpath_state(builder, ep, rng, data.max_detour)
         return builder.build()
 
     def add_expert_states(self, builder: DatasetBuilder, ep: Episode, rng: np.random.Generator,
@@ -85,6 +87,37 @@ class CompileWorld:
                             self._path_target(path[k:]), self._goal_target(task))
             if k < last:
                 task.step(move_action(path[k], path[k + 1]))
+
+    def add_offpath_state(self, builder: DatasetBuilder, ep: Episode, rng: np.random.Generator,
+                          max_detour: int) -> None:
+        """Walk part of the expert path, then a few random moves, and label the expert's route on."""
+        task = CompileTask(ep)
+        path = task.expert_path()
+        if path is None or len(path) < 3:
+            return
+        k = int(rng.integers(0, len(path) - 2))
+        for a, b in zip(path[:k], path[1:k + 1]):
+            task.step(move_action(a, b))
+        for _ in range(int(rng.integers(1, max_detour + 1))):
+            moves = []
+            for a in range(4):
+                nxt = step_cell(task.agent, a)
+                if in_grid(nxt, task.shape) and not task.obstacles[nxt] and nxt != task.target_cell:
+                    moves.append(a)
+            if not moves:
+                break
+            task.step(int(rng.choice(moves)))
+        free = ~task.obstacles
+        ref = task.reference_cell
+        if ref is None or ref in task.trajectory:
+            route = canonical_path(free, task.agent, task.target_cell)
+        else:
+            first, second = canonical_path(free, task.agent, ref), canonical_path(free, ref, task.target_cell)
+            route = None if first is None or second is None else first + second[1:]
+        if route is None or task.done:
+            return
+        builder.add(task.labels(), task.label_names, ep.instruction, self._path_target(route),
+                    self._goal_target(task))
 
     def _path_target(self, cells) -> np.ndarray:
         target = np.zeros(tuple(self.config.size), dtype=np.uint8)
