@@ -124,12 +124,14 @@ class CompileTask:
         }
 
     # -- expert ------------------------------------------------------------------------------
-    def expert_path(self) -> list[Cell] | None:
-        """The shortest route, via the reference first in P-MO2G, over the true map."""
+    def expert_path(self, start: Cell | None = None, via_reference: bool = True) -> list[Cell] | None:
+        """The shortest route over the true map from ``start`` (default: the episode's start),
+        via the reference first in P-MO2G unless ``via_reference`` is off."""
         free = ~self.obstacles
-        if self.reference_cell is None:
-            return canonical_path(free, tuple(self.episode.agent), self.target_cell)  # type: ignore[arg-type]
-        first = canonical_path(free, tuple(self.episode.agent), self.reference_cell)  # type: ignore[arg-type]
+        start = tuple(self.episode.agent) if start is None else start  # type: ignore[assignment]
+        if self.reference_cell is None or not via_reference:
+            return canonical_path(free, start, self.target_cell)  # type: ignore[arg-type]
+        first = canonical_path(free, start, self.reference_cell)  # type: ignore[arg-type]
         second = canonical_path(free, self.reference_cell, self.target_cell)
         if first is None or second is None:
             return None

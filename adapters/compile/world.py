@@ -13,7 +13,7 @@ from adapters.compile.generator import VOCABULARY, generate_episodes
 from adapters.compile.task import CompileTask
 from film_pip.config import DataConfig, TypedConfig
 from film_pip.data import DatasetBuilder, PlanDataset
-from film_pip.grid import canonical_path, in_grid, move_action, step_cell
+from film_pip.grid import in_grid, move_action, step_cell
 from film_pip.types import SPECIAL_LABELS
 
 
@@ -107,13 +107,7 @@ class CompileWorld:
             if not moves:
                 break
             task.step(int(rng.choice(moves)))
-        free = ~task.obstacles
-        ref = task.reference_cell
-        if ref is None or ref in task.trajectory:
-            route = canonical_path(free, task.agent, task.target_cell)
-        else:
-            first, second = canonical_path(free, task.agent, ref), canonical_path(free, ref, task.target_cell)
-            route = None if first is None or second is None else first + second[1:]
+        route = task.expert_path(start=task.agent, via_reference=task.reference_cell not in task.trajectory)
         if route is None or task.done:
             return
         builder.add(task.labels(), task.label_names, ep.instruction, self._path_target(route),
