@@ -34,6 +34,9 @@ data:
   phrasings: train
 train:
   output_dir: runs/compile-p-mo2g
+  # curriculum: start from the shipped MO1G planner, which already grounds "go to the X" among up to
+  # 8 objects (measured: 100 % vs 93 % executed SR at step 300 against training from scratch)
+  init_from: builtin:compile-mo1g
   max_steps: 1500
   batch_size: 64
   learning_rate: 0.001

@@ -98,6 +98,29 @@ def episodes_compile(setting: str, n: int, seed: int, phrasings: str, authors_ge
         click.echo(episode_line(ep))
 
 
+@episodes.command("alfred")
+@click.option("--split", type=click.Choice(["train", "valid_seen", "valid_unseen"]), required=True)
+@click.option("--alfred-root", default=None, help="ALFRED data folder (default: ../shared/alfred beside the checkout)")
+@click.option("--limit", type=int, default=None, help="only the first N trajectories")
+def episodes_alfred(split: str, alfred_root: str | None, limit: int | None) -> None:
+    """One navigation episode per GotoLocation subgoal and annotation (DESIGN.md 6.3)."""
+    from adapters.alfred.data import AlfredDataError, iter_trajectories
+    from adapters.alfred.episodes import build_episodes, write_episodes
+
+    def items():
+        for traj in iter_trajectories(split, alfred_root, limit):
+            if isinstance(traj, AlfredDataError):
+                yield traj
+            else:
+                yield from build_episodes(traj)
+
+    try:
+        n = write_episodes(items(), sys.stdout, log=lambda m: click.echo(m, err=True))
+    except AlfredDataError as err:
+        raise click.ClickException(str(err)) from None
+    click.echo(f"{n} episodes", err=True)
+
+
 @main.command()
 @click.argument("config")
 @click.argument("overrides", nargs=-1)

@@ -92,6 +92,9 @@ class TrainConfig(StrictModel):
     eval_episodes: int = Field(128, ge=1)
     log_every: int = Field(25, ge=1)
     seed: int = 0
+    init_from: str | None = Field(
+        None, description="start from this checkpoint's weights (a folder or builtin:NAME); same architecture"
+    )
     num_threads: int | None = None
     mixed_precision: Literal["no", "bf16", "fp16"] = "no"
 

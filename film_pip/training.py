@@ -128,6 +128,26 @@ def load_or_build_dataset(cfg: ExperimentConfig, world: Any, out: Path, log: Cal
     return dataset
 
 
+def init_weights(pipe: PIPPipeline, spec: str, log: Callable[[str], None] = print) -> None:
+    """Copy a trained checkpoint's network weights into ``pipe`` (fine-tuning, curricula)."""
+    from film_pip.planners.pip import resolve_checkpoint
+
+    source = PIPPipeline.from_pretrained(resolve_checkpoint(spec))
+    for name, module in (("unet", pipe.unet), ("map_encoder", pipe.map_encoder)):
+        other = getattr(source, name)
+        if (module is None) != (other is None):
+            raise ValueError(f"train.init_from={spec!r}: it has {'no ' if other is None else ''}{name}, "
+                             "this model does" + (" not" if module is None else ""))
+        if module is None:
+            continue
+        try:
+            module.load_state_dict({k: v.float() for k, v in other.state_dict().items()})
+        except RuntimeError as err:
+            first = str(err).strip().splitlines()[1] if "\n" in str(err) else str(err)
+            raise ValueError(f"train.init_from={spec!r}: its {name} has another architecture ({first.strip()})") from None
+    log(f"initialised from {spec}")
+
+
 def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None] = print,
           progress: bool = True) -> Path:
     """Train, export the EMA weights to ``<output_dir>/final`` (fp16) and return that path."""
@@ -145,6 +165,8 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
     encoder = build_text_encoder(cfg.text_encoder)
     pipe = PIPPipeline.create(cfg.model, encoder, dataset.vocabulary, dataset.size,
                               meta={"world": cfg.world.model_dump(mode="json")})
+    if tc.init_from:
+        init_weights(pipe, tc.init_from, log)
     pipe.encode_instructions(dataset.instructions)  # every distinct instruction, once
     modules = pipe.trainable_modules()
     params = [p for m in modules for p in m.parameters()]

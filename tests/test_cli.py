@@ -2,6 +2,9 @@
 
 import json
 
+import pytest
+import torch
+
 import yaml
 from click.testing import CliRunner
 
@@ -77,3 +80,22 @@ def test_missing_checkpoint_is_a_clear_error(tmp_path):
     eps.write_text(CliRunner().invoke(main, ["episodes", "compile", "--n", "1", "--size", "8"]).output)
     res = CliRunner().invoke(main, ["eval", str(cfg), "--episodes", str(eps), "--output", str(tmp_path / "o.jsonl")])
     assert res.exit_code != 0 and "no PIP checkpoint" in res.output
+
+
+def test_init_from_copies_weights_and_rejects_other_architectures(tmp_path):
+    from film_pip.config import load_config
+    from film_pip.models.pipeline_pip import PIPPipeline
+    from film_pip.training import train
+
+    source = train(load_config(raw=tiny_config_dict(tmp_path / "a", **{"max_steps": 1})), progress=False,
+                   log=lambda _: None)
+    cfg = tiny_config_dict(tmp_path / "b", **{"max_steps": 1, "learning_rate": 1e-12, "init_from": str(source)})
+    tuned = train(load_config(raw=cfg), progress=False, log=lambda _: None)
+    a, b = PIPPipeline.from_pretrained(source).unet, PIPPipeline.from_pretrained(tuned).unet
+    for (name, x), y in zip(a.state_dict().items(), b.state_dict().values()):
+        assert torch.allclose(x.float(), y.float(), atol=1e-3), name  # one step at lr 1e-12 moves nothing
+
+    wider = tiny_config_dict(tmp_path / "c", **{"max_steps": 1, "init_from": str(source)})
+    wider["model"]["block_out_channels"] = [16, 16]
+    with pytest.raises(ValueError, match="another architecture"):
+        train(load_config(raw=wider), progress=False, log=lambda _: None)

@@ -5,7 +5,8 @@ import yaml
 
 from film_pip.config import ConfigError, load_config
 
-CONFIGS = sorted((Path(__file__).resolve().parent.parent / "configs").glob("*.yaml"))
+CONFIGS_DIR = Path(__file__).resolve().parent.parent / "configs"
+CONFIGS = sorted(CONFIGS_DIR.glob("*.yaml"))
 
 
 @pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.name)
@@ -20,16 +21,16 @@ def test_there_are_configs():
 
 def test_unknown_top_level_key_is_named():
     with pytest.raises(ConfigError, match=r"trian: unknown key \(allowed: .*train"):
-        load_config(CONFIGS[0], ["trian.max_steps=3"])
+        load_config(CONFIGS_DIR / "compile-mo1g.yaml", ["trian.max_steps=3"])
 
 
 def test_unknown_planner_key_names_key_and_allowed():
     with pytest.raises(ConfigError, match=r"planner\.stepz: unknown key \(allowed: .*num_inference_steps"):
-        load_config(CONFIGS[0], ["planner.stepz=10"])
+        load_config(CONFIGS_DIR / "compile-mo1g.yaml", ["planner.stepz=10"])
 
 
 def test_unknown_nested_key_in_file(tmp_path):
-    raw = yaml.safe_load(CONFIGS[0].read_text())
+    raw = yaml.safe_load((CONFIGS_DIR / "compile-mo1g.yaml").read_text())
     raw["train"]["lerning_rate"] = 1.0
     p = tmp_path / "c.yaml"
     p.write_text(yaml.safe_dump(raw))
@@ -39,22 +40,22 @@ def test_unknown_nested_key_in_file(tmp_path):
 
 def test_wrong_type_names_key():
     with pytest.raises(ConfigError, match=r"train\.max_steps"):
-        load_config(CONFIGS[0], ["train.max_steps=lots"])
+        load_config(CONFIGS_DIR / "compile-mo1g.yaml", ["train.max_steps=lots"])
 
 
 def test_unknown_planner_type_lists_registered():
     with pytest.raises(ConfigError, match=r"planner\.type: .*fmm.*oracle.*pip"):
-        load_config(CONFIGS[0], ["planner.type=astar"])
+        load_config(CONFIGS_DIR / "compile-mo1g.yaml", ["planner.type=astar"])
 
 
 def test_overrides_are_typed_and_swap_backend():
-    cfg = load_config(CONFIGS[0], ["planner.num_inference_steps=10", "onthefly.replan_every=2"])
+    cfg = load_config(CONFIGS_DIR / "compile-mo1g.yaml", ["planner.num_inference_steps=10", "onthefly.replan_every=2"])
     assert cfg.planner.num_inference_steps == 10 and cfg.onthefly.replan_every == 2
-    fmm = load_config(CONFIGS[0], ["planner.type=fmm"])
+    fmm = load_config(CONFIGS_DIR / "compile-mo1g.yaml", ["planner.type=fmm"])
     assert fmm.planner.type == "fmm"
     assert not hasattr(fmm.planner, "checkpoint")
 
 
 def test_malformed_override():
     with pytest.raises(ConfigError, match="key=value"):
-        load_config(CONFIGS[0], ["planner.type"])
+        load_config(CONFIGS_DIR / "compile-mo1g.yaml", ["planner.type"])

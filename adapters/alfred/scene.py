@@ -1,0 +1,91 @@
+"""The map of one ALFRED trajectory: free space, objects, and what a pose can see.
+
+Free = the floor plan's layout cells plus every cell the trajectory's expert occupies (the layout
+alone misses about 7 % of expert moves). Objects come from ``scene.object_poses``, from the object
+ids in the plan, and from the floor plan's receptacle ids (``Type|x|y|z``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from adapters.alfred.data import FloorPlan, ObjectId, Trajectory
+from adapters.alfred.episodes import expert_poses
+from adapters.alfred.geometry import STEP, MapFrame, Pose
+
+
+@dataclass
+class SceneMap:
+    frame: MapFrame
+    free: np.ndarray  # (S, S) bool, in the map frame
+    objects: list[tuple[str, tuple[int, int]]] = field(default_factory=list)  # (type, cell)
+
+    @property
+    def size(self) -> int:
+        return self.frame.size
+
+    def is_free(self, pose: Pose) -> bool:
+        cell = self.frame.cell(pose.ix, pose.iz)
+        return self.frame.inside(cell) and bool(self.free[cell])
+
+    def object_types(self) -> list[str]:
+        return sorted({t for t, _ in self.objects})
+
+
+def _plan_object_ids(traj: Trajectory) -> list[ObjectId]:
+    out = []
+    for high in traj.high_pddl:
+        action = high.get("planner_action", {}) if isinstance(high, dict) else {}
+        for key in ("objectId", "receptacleObjectId"):
+            raw = action.get(key)
+            if isinstance(raw, str):
+                try:
+                    out.append(ObjectId.parse(raw))
+                except ValueError:
+                    pass
+    return out
+
+
+def build_scene(traj: Trajectory, plan: FloorPlan, size: int = 48) -> SceneMap:
+    layout = np.round(plan.reachable / STEP).astype(int)
+    visited = np.array([(p.ix, p.iz) for p in expert_poses(traj)], dtype=int)
+    cells = np.concatenate([layout, visited]) if len(layout) else visited
+    frame = MapFrame.around(cells, size)
+    free = np.zeros((size, size), dtype=bool)
+    for ix, iz in cells:
+        cell = frame.cell(int(ix), int(iz))
+        if frame.inside(cell):
+            free[cell] = True
+    objects: dict[tuple[str, tuple[int, int]], None] = {}
+    for kind, x, _, z in traj.object_poses:
+        objects[(kind, frame.cell_of(x, z))] = None
+    for oid in _plan_object_ids(traj) + plan.object_ids():
+        objects[(oid.type, frame.cell_of(oid.x, oid.z))] = None
+    return SceneMap(frame, free, list(objects))
+
+
+def visible_cells(free: np.ndarray, cell: tuple[int, int], film_o: float, fov_deg: float = 60.0,
+                  range_m: float = 5.0) -> np.ndarray:
+    """Cells seen from ``cell`` facing ``film_o`` (FILM degrees): inside the horizontal field of view
+    and the range, with no non-free cell strictly between the eye and the cell (the blocking cell
+    itself is seen, so the objects on a counter are)."""
+    size = free.shape[0]
+    reach = range_m / STEP
+    rows, cols = np.mgrid[0:size, 0:size]
+    dr, dc = rows - cell[0], cols - cell[1]
+    dist = np.hypot(dr, dc)
+    angle = np.degrees(np.arctan2(dr, dc))  # FILM: 0 = +col, 90 = +row
+    off = np.abs((angle - film_o + 180.0) % 360.0 - 180.0)
+    cand = (dist <= reach) & ((off <= fov_deg / 2.0) | (dist < 1.0))
+    tr, tc = np.nonzero(cand)
+    n = int(np.ceil(reach * 2)) + 2
+    t = np.linspace(0.0, 1.0, n)[None, :]
+    pr = np.rint(cell[0] + (tr[:, None] - cell[0]) * t).astype(int)
+    pc = np.rint(cell[1] + (tc[:, None] - cell[1]) * t).astype(int)
+    between = ~(((pr == tr[:, None]) & (pc == tc[:, None])) | ((pr == cell[0]) & (pc == cell[1])))
+    blocked = (~free[pr, pc]) & between
+    seen = np.zeros_like(free)
+    seen[tr[~blocked.any(1)], tc[~blocked.any(1)]] = True
+    return seen

@@ -1,0 +1,128 @@
+"""One ALFRED navigation episode being played on its map, and the FILM inputs it produces."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from adapters.alfred.episodes import AlfredEpisode
+from adapters.alfred.geometry import Pose, heading_error
+from adapters.alfred.scene import SceneMap, visible_cells
+
+FILM_SCALE = 5  # FILM's 5 cm cells per 25 cm canvas cell
+SUCCESS_RADIUS_M = 1.5
+SUCCESS_HEADING_DEG = 45.0
+
+
+class AlfredNavTask:
+    """DESIGN.md 6.3's rules: MoveAhead only onto a free cell (else a collision, the agent stays),
+    rotations by 90 degrees, and success = Stop within 1.5 m of the target, facing its quadrant."""
+
+    def __init__(self, episode: AlfredEpisode, scene: SceneMap, observability: str = "partial",
+                 fov_deg: float = 60.0, range_m: float = 5.0):
+        self.episode, self.scene = episode, scene
+        self.observability = observability
+        self.fov_deg, self.range_m = fov_deg, range_m
+        self.pose = episode.start_pose
+        self.poses: list[Pose] = [self.pose]
+        self.actions: list[str] = []
+        self.collisions = 0
+        self.stopped = False
+        self.target_cell = scene.frame.cell_of(episode.target.position.x, episode.target.position.z)
+        size = scene.size
+        self.observed = np.ones((size, size), bool) if observability == "full" else np.zeros((size, size), bool)
+        self.visited = np.zeros((size, size), bool)
+        self._look()
+
+    # -- state -----------------------------------------------------------------------------
+    @property
+    def cell(self) -> tuple[int, int]:
+        return self.scene.frame.cell(self.pose.ix, self.pose.iz)
+
+    @property
+    def steps(self) -> int:
+        return len(self.actions)
+
+    @property
+    def done(self) -> bool:
+        return self.stopped or self.steps >= self.episode.max_steps
+
+    def _look(self) -> None:
+        cell = self.cell
+        if self.scene.frame.inside(cell):
+            self.visited[cell] = True
+            if self.observability != "full":
+                self.observed |= visible_cells(self.scene.free, cell, self.scene.frame.film_o(self.pose.rotation),
+                                               self.fov_deg, self.range_m)
+
+    def distance_to_target(self, pose: Pose | None = None) -> float:
+        pose = pose or self.pose
+        t = self.episode.target.position
+        return math.hypot(pose.x - t.x, pose.z - t.z)
+
+    def at_goal(self, pose: Pose | None = None) -> bool:
+        pose = pose or self.pose
+        t = self.episode.target.position
+        return (self.distance_to_target(pose) <= SUCCESS_RADIUS_M
+                and heading_error(pose, t.x, t.z) <= SUCCESS_HEADING_DEG)
+
+    @property
+    def success(self) -> bool:
+        return self.stopped and self.at_goal()
+
+    # -- dynamics --------------------------------------------------------------------------
+    def step(self, action: str) -> None:
+        if self.done:
+            raise RuntimeError(f"{self.episode.id}: step after the episode ended")
+        if action == "Stop":
+            self.stopped = True
+        elif action == "MoveAhead":
+            ahead = self.pose.ahead()
+            if self.scene.is_free(ahead):
+                self.pose = ahead
+            else:
+                self.collisions += 1
+        elif action in ("RotateLeft", "RotateRight"):
+            self.pose = self.pose.turned(action)
+        else:
+            raise ValueError(f"unknown action {action!r}; one of MoveAhead, RotateLeft, RotateRight, Stop")
+        self.actions.append(action)
+        self.poses.append(self.pose)
+        self._look()
+
+    # -- what the agent knows --------------------------------------------------------------
+    def known_objects(self) -> list[tuple[str, tuple[int, int]]]:
+        return [(t, c) for t, c in self.scene.objects if self.observed[c]]
+
+    def target_found(self) -> bool:
+        kind = self.episode.target.type
+        return any(t == kind for t, _ in self.known_objects())
+
+    def planner_inputs(self, categories: list[str]) -> dict:
+        """FILM's ``planner_inputs`` at 5 cm: the 48 x 48 knowledge upsampled x5, FILM's pose."""
+        up = lambda a: np.kron(a.astype(np.float32), np.ones((FILM_SCALE, FILM_SCALE), np.float32))  # noqa: E731
+        obstacles = self.observed & ~self.scene.free
+        # A non-free 25 cm cell is drawn as its centre 5 cm cell: ALFRED's reachable grid already keeps
+        # the agent's radius off the furniture, so whole blocks plus FILM's own dilation would close
+        # every one-cell corridor. After FILM's dilation the centres join into solid walls again.
+        obstacle_map = np.zeros((self.scene.size * FILM_SCALE,) * 2, np.float32)
+        obstacle_map[FILM_SCALE // 2::FILM_SCALE, FILM_SCALE // 2::FILM_SCALE] = obstacles
+        sem = np.zeros((len(categories), *self.observed.shape), np.float32)
+        index = {c: i for i, c in enumerate(categories)}
+        goal = np.zeros(self.observed.shape, np.float32)
+        for kind, cell in self.known_objects():
+            if kind in index:
+                sem[index[kind]][cell] = 1.0
+            if kind == self.episode.target.type:
+                goal[cell] = 1.0
+        r, c = self.cell
+        size = self.scene.size * FILM_SCALE
+        half = FILM_SCALE // 2
+        return {
+            "map_pred": obstacle_map, "exp_pred": up(self.observed),
+            "pose_pred": np.array([(c * FILM_SCALE + half) * 0.05, (r * FILM_SCALE + half) * 0.05,
+                                   self.scene.frame.film_o(self.pose.rotation), 0, size, 0, size], np.float32),
+            "goal": up(goal), "found_goal": int(goal.any()), "wait": False,
+            "sem_map_pred": np.stack([up(s) for s in sem]) if len(categories) else np.zeros((0, size, size), np.float32),
+        }

@@ -1,0 +1,99 @@
+"""PIP training states from ALFRED's train split, drawn exactly as the FILM slot will see them.
+
+A state is the agent at a pose of the expert's subgoal, with what it has seen so far. The canvas is
+made by the same code path as at planning time (``AlfredNavTask.planner_inputs`` -> FILM's 5 cm maps
+-> ``canvas_request`` pooled x5), so training and planning never disagree about the map. Targets:
+- path: the 25 cm cells the expert still occupies, from this pose to the end of the subgoal;
+- goal: the expert's final cell, where the agent must stand; one-hot once the target object has
+  been seen, a belief blob (``goal_sigma``) before.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable, Iterator
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from adapters.alfred.data import AlfredDataError, iter_trajectories, load_floor_plan, trajectory_files
+from adapters.alfred.episodes import AlfredEpisode, EpisodeError, build_episodes, read_episodes
+from adapters.alfred.geometry import integrate
+from adapters.alfred.scene import build_scene
+from adapters.alfred.task import AlfredNavTask
+from adapters.film.planner import canvas_request, instruction_of
+from film_pip.data import DatasetBuilder, PlanDataset
+from film_pip.types import SPECIAL_LABELS
+
+
+def gaussian(shape: tuple[int, int], center: tuple[int, int], sigma: float) -> np.ndarray:
+    rows, cols = np.mgrid[0: shape[0], 0: shape[1]]
+    d2 = (rows - center[0]) ** 2 + (cols - center[1]) ** 2
+    return np.exp(-d2 / (2 * sigma * sigma)) if sigma > 0 else (d2 == 0).astype(float)
+
+
+def instruction_text(ep: AlfredEpisode) -> str:
+    return instruction_of({"instruction": ep.instruction, "task_desc": ep.task_desc})
+
+
+def train_episodes(world, data, log: Callable[[str], None]) -> Iterator[tuple[AlfredEpisode, object]]:
+    """(episode, scene) pairs from the episode file or the train split, ``data.episodes`` at most."""
+    if data.episodes_file:
+        items = [e for e in read_episodes(data.episodes_file)]
+        eps = [e for e in items if not isinstance(e, EpisodeError)]
+        for bad in (e for e in items if isinstance(e, EpisodeError)):
+            log(f"skipped: {bad}")
+        rng = random.Random(data.seed)
+        rng.shuffle(eps)
+        for ep in eps[: data.episodes]:
+            yield ep, world.scene(ep)
+        return
+    files = trajectory_files("train", world.root)
+    random.Random(data.seed).shuffle(files)
+    n = 0
+    for traj in iter_trajectories("train", world.root, files=files):
+        if isinstance(traj, AlfredDataError):
+            log(f"skipped: {traj}")
+            continue
+        try:
+            scene = build_scene(traj, load_floor_plan(traj.floor_plan, world.root), world.config.map_size)
+        except AlfredDataError as err:
+            log(f"skipped: {err}")
+            continue
+        for ep in build_episodes(traj):
+            if isinstance(ep, EpisodeError):
+                continue
+            yield ep, scene
+            n += 1
+            if n >= data.episodes:
+                return
+
+
+def training_set(world, data, log: Callable[[str], None] = print, progress: bool = True) -> PlanDataset:
+    c = world.config
+    builder = DatasetBuilder(list(SPECIAL_LABELS))
+    rng = np.random.default_rng(data.seed + 7)
+    bar = tqdm(total=data.episodes, desc="alfred states", disable=not progress, dynamic_ncols=True)
+    for ep, scene in train_episodes(world, data, log):
+        bar.update(1)
+        poses = integrate(ep.start_pose, ep.expert_actions)
+        task = AlfredNavTask(ep, scene, c.observability, c.fov_degrees, c.view_range_m)
+        categories = scene.object_types()
+        cells = [scene.frame.cell(p.ix, p.iz) for p in poses]
+        if not all(scene.frame.inside(x) for x in cells):
+            continue
+        picks = {0} | {int(k) for k in rng.integers(0, len(poses), size=max(0, data.states_per_episode - 1))}
+        for k, action in enumerate(ep.expert_actions + ["Stop"]):
+            if k in picks:
+                request = canvas_request(task.planner_inputs(categories), categories, instruction_text(ep),
+                                         task.visited)
+                path = np.zeros(request.shape, np.uint8)
+                for cell in cells[k:]:
+                    path[cell] = 1
+                sigma = 0.0 if task.target_found() else c.goal_sigma
+                builder.add(request.labels, request.label_names, instruction_text(ep), path,
+                            gaussian(request.shape, cells[-1], sigma))
+            if action != "Stop":
+                task.step(action)
+    bar.close()
+    return builder.build()

@@ -1,0 +1,177 @@
+"""ALFRED navigation at map level (DESIGN.md 6.3) as a film-pip world: episodes, play and scoring.
+
+Every backend plays through the FILM planner slot (``adapters.film.FILMPlanner``): the world
+renders FILM's ``planner_inputs`` from what the agent has seen, the slot answers a FILM action id.
+``planner.type=expert`` replays the episode's expert actions and then stops (the upper bound).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections import defaultdict
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field
+from tqdm.auto import tqdm
+
+from adapters.alfred.data import AlfredDataError, load_floor_plan, load_trajectory, resolve_root
+from adapters.alfred.episodes import AlfredEpisode, EpisodeError, read_episodes
+from adapters.alfred.scene import SceneMap, build_scene
+from adapters.alfred.task import AlfredNavTask
+from adapters.film.conventions import ACTION_NAMES
+from film_pip.config import TypedConfig
+
+
+class AlfredNavWorldConfig(TypedConfig):
+    type: Literal["alfred_nav"] = "alfred_nav"
+    alfred_root: str | None = Field(None, description="ALFRED data folder; null = ../shared/alfred beside the checkout")
+    observability: Literal["full", "partial"] = "partial"
+    fov_degrees: float = Field(60.0, gt=0, le=360)
+    view_range_m: float = Field(5.0, gt=0)
+    map_size: int = Field(48, ge=16, description="canvas cells of 25 cm")
+    goal_sigma: float = Field(2.0, ge=0, description="training: goal belief blob width while the target is unseen")
+    eval_split: Literal["valid_seen", "valid_unseen"] = Field("valid_seen", description="quick_eval's split")
+
+
+class AlfredNavWorld:
+    config_class = AlfredNavWorldConfig
+    name = "alfred_nav"
+
+    def __init__(self, config: AlfredNavWorldConfig | None = None):
+        self.config = config or AlfredNavWorldConfig()
+        self.root = resolve_root(self.config.alfred_root)
+        self._scenes: dict[str, SceneMap] = {}
+
+    def read(self, path: str | Path):
+        return read_episodes(path)
+
+    def scene(self, episode: AlfredEpisode) -> SceneMap:
+        key = episode.trajectory_key
+        if key not in self._scenes:
+            traj = load_trajectory(self.root / "json_2.1.0" / key / "traj_data.json", episode.split)
+            self._scenes[key] = build_scene(traj, load_floor_plan(traj.floor_plan, self.root), self.config.map_size)
+        return self._scenes[key]
+
+    def make_task(self, episode: AlfredEpisode) -> AlfredNavTask:
+        c = self.config
+        return AlfredNavTask(episode, self.scene(episode), c.observability, c.fov_degrees, c.view_range_m)
+
+    def training_set(self, data, log=print):
+        from adapters.alfred.training import training_set
+        return training_set(self, data, log)
+
+    def quick_eval(self, planner, n: int, seed: int, otf) -> dict:
+        """SR on n random episodes of ``eval_split``, for learning curves."""
+        import random
+        import tempfile
+
+        from adapters.alfred.data import iter_trajectories
+        from adapters.alfred.episodes import build_episodes
+
+        eps = [e for t in iter_trajectories(self.config.eval_split, self.root) if not isinstance(t, AlfredDataError)
+               for e in build_episodes(t) if not isinstance(e, EpisodeError)]
+        random.Random(seed).shuffle(eps)
+        with tempfile.TemporaryDirectory() as tmp:
+            s = self.evaluate(planner, eps[:n], output=Path(tmp) / "r.jsonl", progress=False, log=lambda _: None)
+        return {"sr": round(s["sr"], 2), "plw_sr": round(s["plw_sr"], 2)}
+
+    def play(self, planner, episode: AlfredEpisode, record: list | None = None) -> tuple[AlfredNavTask, dict]:
+        """Play one episode; ``record`` (a list) receives each step's (planner_inputs, action id)."""
+        from adapters.film.planner import FILMPlanner
+
+        task = self.make_task(episode)
+        if getattr(planner, "replays_expert", False):
+            for action in episode.expert_actions[: episode.max_steps - 1]:
+                task.step(action)
+            if not task.done:
+                task.step("Stop")
+            return task, {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
+        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner)
+        categories = task.scene.object_types()
+        slot.reset(self.episode_info(episode, categories))
+        while not task.done:
+            inputs = task.planner_inputs(categories)
+            action = slot.plan(inputs)
+            if record is not None:
+                record.append((inputs, int(action)))
+            task.step(ACTION_NAMES[int(action)])
+        return task, dict(slot.stats)
+
+    @staticmethod
+    def episode_info(episode: AlfredEpisode, categories: list[str]) -> dict:
+        """What FILM's agent knows at a subgoal's start, as the slot's ``reset`` receives it."""
+        return {"instruction": episode.instruction, "task_desc": episode.task_desc,
+                "categories": categories, "goal_type": episode.target.type}
+
+    def evaluate(self, planner, items: Iterable[AlfredEpisode | EpisodeError], otf=None, *, output: str | Path,
+                 progress: bool = True, log=None, **_: object) -> dict:
+        """Play every episode, append one result line each (resumable), return and write the summary."""
+        log = log or (lambda m: print(m, file=sys.stderr))
+        out = Path(output)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        side = out.with_suffix(".metrics.jsonl")
+        done = {json.loads(line)["id"] for line in out.read_text().splitlines() if line.strip()} if out.is_file() else set()
+        if done:
+            log(f"resuming: {len(done)} episodes already in {out}")
+        episodes, invalid = [], 0
+        for item in items:
+            if isinstance(item, EpisodeError):
+                invalid += 1
+                log(f"skipped: {item}")
+            elif item.id not in done:
+                episodes.append(item)
+        with open(out, "a") as res_f, open(side, "a") as side_f:
+            for ep in tqdm(episodes, desc="episodes", disable=not progress, dynamic_ncols=True):
+                try:
+                    task, stats = self.play(planner, ep)
+                except (AlfredDataError, OSError) as err:
+                    invalid += 1
+                    log(f"skipped {ep.id}: {err}")
+                    continue
+                res_f.write(json.dumps({
+                    "id": ep.id, "success": task.success, "actions": task.actions,
+                    "poses": [p.as_dict() for p in task.poses], "steps": task.steps,
+                    "collisions": task.collisions}) + "\n")
+                res_f.flush()
+                side_f.write(json.dumps({
+                    "id": ep.id, "expert_steps": len(ep.expert_actions) + 1,
+                    "final_distance_m": round(task.distance_to_target(), 3), **stats}) + "\n")
+                side_f.flush()
+        summary = summarize(out, side)
+        summary["invalid_lines"] = invalid
+        out.with_suffix(".summary.json").write_text(json.dumps(summary, indent=2))
+        return summary
+
+
+def summarize(results: Path, metrics: Path) -> dict:
+    """SR and PLW-SR per episode; task SR, GC and PLW-GC over each trajectory-annotation's subgoals."""
+    res = {r["id"]: r for r in map(json.loads, results.read_text().splitlines()) if r}
+    side = {m["id"]: m for m in map(json.loads, metrics.read_text().splitlines()) if m} if metrics.is_file() else {}
+    if not res:
+        return {"episodes": 0}
+    n = len(res)
+    plw, groups = 0.0, defaultdict(list)
+    for rid, r in res.items():
+        expert = side.get(rid, {}).get("expert_steps", r["steps"])
+        weight = expert / max(expert, r["steps"], 1)
+        plw += weight * r["success"]
+        groups[rid.rsplit("/", 1)[0]].append((r["success"], expert, r["steps"]))
+    task_sr = sum(all(s for s, _, _ in g) for g in groups.values()) / len(groups)
+    gc = sum(sum(s for s, _, _ in g) / len(g) for g in groups.values()) / len(groups)
+    plw_gc = sum(
+        (sum(s for s, _, _ in g) / len(g)) * sum(e for _, e, _ in g) / max(sum(e for _, e, _ in g), sum(k for _, _, k in g))
+        for g in groups.values()) / len(groups)
+    mean = lambda key: sum(m.get(key, 0) for m in side.values()) / max(len(side), 1)  # noqa: E731
+    steps = sum(r["steps"] for r in res.values())
+    return {
+        "episodes": n, "trajectories": len(groups),
+        "sr": 100.0 * sum(r["success"] for r in res.values()) / n, "plw_sr": 100.0 * plw / n,
+        "task_sr": 100.0 * task_sr, "gc": 100.0 * gc, "plw_gc": 100.0 * plw_gc,
+        "collisions": sum(r["collisions"] for r in res.values()),
+        "psi_repairs": int(sum(m.get("repairs", 0) for m in side.values())),
+        "steps_mean": steps / n, "replans_mean": mean("replans"), "denoiser_calls_mean": mean("denoiser_calls"),
+        "planning_ms_per_step": 1000.0 * sum(m.get("planning_seconds", 0.0) for m in side.values()) / max(steps, 1),
+    }

@@ -1,0 +1,48 @@
+"""FILM's conventions (DESIGN.md 5): action ids, pose to cell, and the turn rule.
+
+- 5 cm cells; ``pose_pred`` = [x_m, y_m, o_deg, gx1, gx2, gy1, gy2];
+- start cell = [int(y*100/5 - gx1), int(x*100/5 - gy1)];
+- o = 0 faces +column, o = 90 faces +row;
+- a short-term goal more than 45 degrees off the heading is turned to first.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+STOP, MOVE_AHEAD, ROTATE_LEFT, ROTATE_RIGHT = 0, 1, 2, 3
+ACTION_NAMES = {STOP: "Stop", MOVE_AHEAD: "MoveAhead", ROTATE_LEFT: "RotateLeft", ROTATE_RIGHT: "RotateRight"}
+RESOLUTION_CM = 5
+TURN_ANGLE = 90.0
+
+
+def pose_to_cell(pose_pred) -> tuple[tuple[int, int], float]:
+    """The agent's cell in the local map and its heading in degrees, FILM's way."""
+    x, y, o, gx1, _gx2, gy1, _gy2 = (float(v) for v in np.asarray(pose_pred).ravel()[:7])
+    row = int(y * 100.0 / RESOLUTION_CM - gx1)
+    col = int(x * 100.0 / RESOLUTION_CM - gy1)
+    return (row, col), o % 360.0
+
+
+def angle_to(start: tuple[int, int], cell: tuple[float, float]) -> float:
+    """FILM's angle from the agent to a cell, degrees: 0 = +col, 90 = +row."""
+    return math.degrees(math.atan2(cell[0] - start[0], cell[1] - start[1]))
+
+
+def relative_angle(heading: float, start: tuple[int, int], cell: tuple[float, float]) -> float:
+    """Heading minus the direction to ``cell``, in (-180, 180]."""
+    rel = (heading - angle_to(start, cell)) % 360.0
+    return rel - 360.0 if rel > 180.0 else rel
+
+
+def turn_or_go(heading: float, start: tuple[int, int], cell: tuple[float, float]) -> int:
+    """FILM's rule: right if the goal is over half a turn clockwise, left if counter-clockwise,
+    else ahead. RotateRight lowers o (FILM's o is THOR's rotation negated)."""
+    rel = relative_angle(heading, start, cell)
+    if rel > TURN_ANGLE / 2.0:
+        return ROTATE_RIGHT
+    if rel < -TURN_ANGLE / 2.0:
+        return ROTATE_LEFT
+    return MOVE_AHEAD

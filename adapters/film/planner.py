@@ -1,0 +1,164 @@
+"""The drop-in for FILM's ``Sem_Exp_Env_Agent_Thor._plan``: ``plan(planner_inputs) -> action id``.
+
+A FILM user replaces the body of ``_plan`` with one call (see the README)::
+
+    self.film_planner = FILMPlanner.from_config({"type": "pip", "checkpoint": "builtin:alfred-nav"})
+    self.film_planner.reset({"instruction": high_desc, "categories": self.total_cat2idx_names})
+    action = self.film_planner.plan(planner_inputs)   # 0 stop, 1 MoveAhead_25, 2 RotateLeft_90, 3 RotateRight_90
+
+The backend is any registered planner:
+- ``film_fmm`` acts on the 240 x 240 maps themselves, as FILM does;
+- a grid planner (``pip``, ``fmm``, ``oracle``) plans on the 48 x 48, 25 cm canvas: FILM's maps are
+  pooled x5, the semantic channels become cells labelled with their category names, and the next
+  waypoint of the plan is turned into FILM's action by FILM's own turn rule. It replans when the
+  route runs out, when the next cell turns out blocked, or when the goal is first seen; psi's
+  routes never enter a known obstacle.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel
+
+from adapters.film.conventions import MOVE_AHEAD, STOP, pose_to_cell, relative_angle, turn_or_go
+from adapters.film.fmm_backend import FILMFMM
+from film_pip.planners.base import Planner, build_planner
+from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
+
+POOL = 5  # 5 cm FILM cells per 25 cm canvas cell
+
+
+def humanize(category: str) -> str:
+    """FILM / THOR category names as words for the text encoder: 'AlarmClock' -> 'alarm clock'."""
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", " ", category).lower()
+
+
+def instruction_of(episode_info: dict) -> str:
+    """What a language-conditioned backend reads: the subgoal's instruction, the task as context."""
+    parts = [str(episode_info.get(k, "")).strip() for k in ("instruction", "task_desc")]
+    return " ".join(p for p in parts if p)
+
+
+def pool_max(a: np.ndarray, k: int = POOL) -> np.ndarray:
+    h, w = a.shape[-2] // k, a.shape[-1] // k
+    a = a[..., : h * k, : w * k]
+    return a.reshape(*a.shape[:-2], h, k, w, k).max(axis=(-3, -1))
+
+
+def canvas_request(inputs: dict, categories: list[str], instruction: str,
+                   visited: np.ndarray | None = None) -> PlanRequest:
+    """FILM's planner_inputs as a 48 x 48 PlanRequest (labels, passable, agent, observed)."""
+    (row, col), heading = pose_to_cell(inputs["pose_pred"])
+    obstacle = pool_max(np.asarray(inputs["map_pred"], np.float32)) >= 0.5
+    explored = pool_max(np.asarray(inputs.get("exp_pred", np.ones_like(inputs["map_pred"])), np.float32)) >= 0.5
+    words = [humanize(c) for c in categories]
+    names = list(dict.fromkeys(list(SPECIAL_LABELS) + words))
+    ids = {n: i for i, n in enumerate(names)}
+    labels = np.full(obstacle.shape, ids[FREE], np.int64)
+    labels[obstacle] = ids[OBSTACLE]
+    sem = inputs.get("sem_map_pred")
+    if sem is not None and len(categories):
+        pooled = pool_max(np.asarray(sem, np.float32)) >= 0.5
+        for k, name in enumerate(words[: pooled.shape[0]]):
+            labels[pooled[k]] = ids[name]
+    agent = (row // POOL, col // POOL)
+    if visited is not None:
+        obstacle &= ~visited
+    labels[agent] = ids[AGENT]
+    labels[~explored] = ids[UNKNOWN]
+    passable = ~obstacle
+    passable[agent] = True
+    return PlanRequest(labels=labels, label_names=names, passable=passable, agent=agent, instruction=instruction,
+                       observed=explored, heading=int(round(heading)) % 360)
+
+
+class FILMPlanner:
+    def __init__(self, backend: Planner | FILMFMM):
+        self.backend = backend
+        self.reset()
+
+    @classmethod
+    def from_config(cls, spec: BaseModel | dict, **context: Any) -> "FILMPlanner":
+        return cls(build_planner(spec, **context))
+
+    def reset(self, episode_info: dict | None = None) -> None:
+        info = episode_info or {}
+        self.instruction: str = instruction_of(info)
+        self.categories: list[str] = list(info.get("categories", []))
+        self.goal_type: str | None = info.get("goal_type")
+        self.route: list[tuple[int, int]] = []
+        self.plan_obj: Plan | None = None
+        self.visited: np.ndarray | None = None
+        self.found_before = False
+        self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
+        if isinstance(self.backend, FILMFMM):
+            self.backend.reset()
+        else:
+            self.backend.reset(info)
+
+    def plan(self, planner_inputs: dict) -> int:
+        """FILM's action id for this step."""
+        started = time.perf_counter()
+        (cell, heading) = pose_to_cell(planner_inputs["pose_pred"])
+        if isinstance(self.backend, FILMFMM):
+            action, _ = self.backend.act(planner_inputs, cell, heading)
+        else:
+            action = self._grid_step(planner_inputs, cell, heading)
+        self.stats["planning_seconds"] += time.perf_counter() - started
+        return action
+
+    # -- grid backends on the 48 x 48 canvas ---------------------------------------------------
+    def _grid_step(self, inputs: dict, cell: tuple[int, int], heading: float) -> int:
+        canvas_cell = (cell[0] // POOL, cell[1] // POOL)
+        shape = tuple(s // POOL for s in np.asarray(inputs["map_pred"]).shape)
+        if self.visited is None or self.visited.shape != shape:
+            self.visited = np.zeros(shape, bool)
+        self.visited[canvas_cell] = True
+        request = canvas_request(inputs, self.categories, self.instruction, self.visited)
+        while self.route and self.route[0] == canvas_cell:
+            self.route.pop(0)
+        found = bool(inputs.get("found_goal"))
+        stale = (not self.route and self.plan_obj is None) or (found and not self.found_before) or (
+            bool(self.route) and not request.passable[self.route[0]])
+        if not self.route and self.plan_obj is not None and self.plan_obj.goal_cell != canvas_cell:
+            stale = True  # pushed off the route: plan again from here
+        self.found_before = found
+        if stale:
+            self._replan(request)
+        if self.route:
+            nxt = self.route[0]
+            target = (nxt[0] * POOL + POOL // 2, nxt[1] * POOL + POOL // 2)
+            return turn_or_go(heading, cell, target)
+        return self._arrive(inputs, cell, heading)
+
+    def _replan(self, request: PlanRequest) -> None:
+        plan = self.backend.plan(request)
+        self.plan_obj = plan
+        self.route = list(plan.waypoints[1:])
+        self.stats["replans"] += 1
+        self.stats["denoiser_calls"] += plan.denoiser_calls
+        self.stats["repairs"] += plan.repairs
+
+    def _arrive(self, inputs: dict, cell: tuple[int, int], heading: float) -> int:
+        """At the plan's goal: face the goal (the plan's goal map peak, else the goal map), then stop."""
+        face = None
+        plan = self.plan_obj
+        canvas_cell = (cell[0] // POOL, cell[1] // POOL)
+        if plan is not None and plan.goal_map is not None:
+            r, c = np.unravel_index(int(np.argmax(plan.goal_map)), plan.goal_map.shape)
+            if (r, c) != canvas_cell:
+                face = (r * POOL + POOL // 2, c * POOL + POOL // 2)
+        goal = np.asarray(inputs.get("goal", np.zeros(1)))
+        if inputs.get("found_goal") and goal.any():
+            gr, gc = np.nonzero(goal > 0.5)
+            k = int(np.argmin(np.hypot(gr - cell[0], gc - cell[1])))
+            face = face or (int(gr[k]), int(gc[k]))
+        if face is not None and abs(relative_angle(heading, cell, face)) > 45.0:
+            action = turn_or_go(heading, cell, face)
+            if action != MOVE_AHEAD:
+                return action
+        return STOP

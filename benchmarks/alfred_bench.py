@@ -1,0 +1,113 @@
+"""ALFRED navigation at map level: the Table 1 analog (valid_seen / valid_unseen, full / partial).
+
+    python benchmarks/alfred_bench.py table1 --trajectories 60            # a seeded sample of each split
+    python benchmarks/alfred_bench.py table1 --trajectories 0 --rows FMM  # every trajectory
+
+Episodes are whole trajectories (all their navigation subgoals and annotations), so task SR and GC are
+meaningful on a sample. Figures go to ``benchmarks/results/table1-alfred.json``; planning ms per step of
+every backend is measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from adapters.alfred.data import AlfredDataError, iter_trajectories, trajectory_files  # noqa: E402
+from adapters.alfred.episodes import EpisodeError, build_episodes, episode_line  # noqa: E402
+from adapters.alfred.world import AlfredNavWorld  # noqa: E402
+from benchmarks.compile_bench import RESULTS, machine  # noqa: E402
+from film_pip.config import load_config  # noqa: E402
+from film_pip.planners import build_planner  # noqa: E402
+
+EPISODES = ROOT / "benchmarks" / "episodes"
+ROWS = {
+    "FMM (FILM's exploration)": ("configs/alfred-nav-fmm.yaml", []),
+    "FMM + frontier": ("configs/alfred-nav-fmm.yaml", ["planner.exploration=frontier"]),
+    "PIP": ("configs/alfred-nav-pip.yaml", []),
+    "PIP - g": ("configs/alfred-nav-pip.yaml", ["planner.checkpoint=runs/alfred-nav-no-g/final"]),
+    "expert": ("configs/alfred-nav-fmm.yaml", ["planner.type=expert"]),
+}
+
+
+def episode_file(split: str, trajectories: int, seed: int) -> Path:
+    path = EPISODES / f"alfred-{split}-t{trajectories or 'all'}-seed{seed}.jsonl"
+    if not path.is_file():
+        files = trajectory_files(split)
+        if trajectories:
+            files = sorted(random.Random(seed).sample(files, min(trajectories, len(files))))
+        lines = [episode_line(e) for t in iter_trajectories(split, files=files) if not isinstance(t, AlfredDataError)
+                 for e in build_episodes(t) if not isinstance(e, EpisodeError)]
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("".join(line + "\n" for line in lines))
+    return path
+
+
+def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict | None:
+    cfg = load_config(ROOT / config, overrides)
+    try:
+        planner = build_planner(cfg.planner)
+    except FileNotFoundError as err:
+        print(f"skipping {tag}: {err}")
+        return None
+    world = AlfredNavWorld(cfg.world)
+    out = RESULTS / "runs" / f"{tag}.jsonl"
+    for suffix in (".jsonl", ".metrics.jsonl", ".summary.json"):
+        out.with_name(tag + suffix).unlink(missing_ok=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    summary = world.evaluate(planner, world.read(episodes), output=out, progress=True)
+    summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+    summary["command"] = (f"film-pip eval {config} {' '.join(overrides)} --episodes {episodes.relative_to(ROOT)} "
+                          f"--output {tag}.jsonl").replace("  ", " ")
+    print(tag, json.dumps({k: round(summary[k], 2) for k in ("sr", "plw_sr", "task_sr", "gc", "collisions")}))
+    return summary
+
+
+def table1(args) -> None:
+    name = RESULTS / "table1-alfred.json"
+    old = json.loads(name.read_text()).get("settings", {}) if name.is_file() else {}
+    settings = dict(old)
+    for split in args.splits:
+        eps = episode_file(split, args.trajectories, args.seed)
+        for obs in args.observability:
+            key = f"{split}, {obs}"
+            rows = dict(settings.get(key, {}))
+            for row, (config, overrides) in ROWS.items():
+                if args.rows and row not in args.rows:
+                    continue
+                tag = f"alfred-{split}-{obs}-" + row.split(" (")[0].replace(" ", "").replace("-", "minus").replace("+", "plus").lower()
+                result = run_row(config, overrides + [f"world.observability={obs}"] + args.overrides, eps, tag)
+                if result is not None:
+                    rows[row] = result
+            settings[key] = rows
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    name.write_text(json.dumps({
+        "machine": machine(), "command": "python benchmarks/alfred_bench.py " + " ".join(sys.argv[1:]),
+        "date": time.strftime("%Y-%m-%d"), "trajectories_per_split": args.trajectories or "all",
+        "seed": args.seed, "settings": settings}, indent=2))
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("table1")
+    s.add_argument("--trajectories", type=int, default=60, help="trajectories sampled per split (0 = all)")
+    s.add_argument("--seed", type=int, default=300)
+    s.add_argument("--splits", nargs="*", default=["valid_seen", "valid_unseen"])
+    s.add_argument("--observability", nargs="*", default=["partial", "full"])
+    s.add_argument("--rows", nargs="*", default=None)
+    s.add_argument("overrides", nargs="*", default=[])
+    args = p.parse_args()
+    {"table1": table1}[args.cmd](args)
+
+
+if __name__ == "__main__":
+    main()

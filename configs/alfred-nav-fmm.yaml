@@ -1,0 +1,10 @@
+# ALFRED navigation at map level (DESIGN.md 6.3) with FILM's Fast Marching planner in the FILM slot.
+# world.observability=full switches to the fully observed map; planner.exploration=frontier is FMM + frontier.
+world:
+  type: alfred_nav
+  alfred_root: null  # ../shared/alfred beside the checkout
+  observability: partial
+planner:
+  type: film_fmm
+  exploration: random
+  random_goal_every: 25

@@ -1,0 +1,128 @@
+"""The ALFRED adapter on the real ALFRED data in ../shared/alfred: reader, episodes, world rules."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from adapters.alfred.data import AlfredDataError, ObjectId, default_root, iter_trajectories, load_trajectory
+from adapters.alfred.episodes import build_episodes, episode_line, expert_poses, parse_episode, EpisodeError
+from adapters.alfred.geometry import MapFrame, Pose, integrate
+from adapters.alfred.scene import visible_cells
+
+ROOT = default_root()
+pytestmark = pytest.mark.skipif(not (ROOT / "json_2.1.0").is_dir(), reason="ALFRED data not beside the checkout")
+FULL = sorted((ROOT / "full_samples").glob("*/*/*/traj_data.json"))
+
+
+def test_reader_reads_full_and_stripped_files_alike():
+    full = load_trajectory(FULL[-1])
+    stripped = load_trajectory(ROOT / "json_2.1.0" / full.split / full.task / full.trial / "traj_data.json")
+    assert full.split == "valid_unseen" and full.floor_plan == stripped.floor_plan == "FloorPlan308"
+    assert full.low_actions == stripped.low_actions and full.init == stripped.init
+    assert [a.high_descs for a in full.annotations] == [a.high_descs for a in stripped.annotations]
+    assert ObjectId.parse("AlarmClock|-00.82|+00.86|-01.36").z == pytest.approx(-1.36)
+
+
+def test_bad_file_names_the_file_and_the_field(tmp_path):
+    data = json.loads(FULL[0].read_text())
+    del data["scene"]["init_action"]["rotation"]
+    bad = tmp_path / "valid_seen" / "task" / "trial" / "traj_data.json"
+    bad.parent.mkdir(parents=True)
+    bad.write_text(json.dumps(data))
+    with pytest.raises(AlfredDataError, match=r"traj_data.json: field 'scene.init_action.rotation' is missing"):
+        load_trajectory(bad)
+    bad.write_text("{")
+    with pytest.raises(AlfredDataError, match="cannot read"):
+        load_trajectory(bad)
+
+
+def test_episodes_follow_the_design_rules():
+    traj = load_trajectory(FULL[-1])
+    eps = [e for e in build_episodes(traj) if not isinstance(e, EpisodeError)]
+    assert len(eps) == 2 * len(traj.annotations)  # two GotoLocation subgoals, one episode per annotation
+    second = next(e for e in eps if e.subgoal == 2 and e.ann == 0)
+    before = sum(1 for a in traj.low_actions if a.high_idx < 2)
+    assert second.start_pose == expert_poses(traj)[before]
+    assert second.instruction == traj.annotations[0].high_descs[2]
+    assert second.target.type == "DeskLamp"  # the ToggleObject after it acts on the lamp
+    assert set(second.expert_actions) <= {"MoveAhead", "RotateLeft", "RotateRight"}
+    assert parse_episode(episode_line(second)) == second
+
+
+def test_malformed_episode_line_names_line_and_field():
+    traj = load_trajectory(FULL[-1])
+    ep = next(e for e in build_episodes(traj) if not isinstance(e, EpisodeError))
+    data = json.loads(episode_line(ep))
+    data["start"]["rotation"] = 45
+    with pytest.raises(EpisodeError, match=r"line 7 .*field 'start.rotation'"):
+        parse_episode(json.dumps(data), 7)
+
+
+def test_poses_and_moves():
+    p = Pose.from_metres(0.5, -1.0, 0)
+    assert p.ahead().as_dict() == {"x": 0.5, "z": -0.75, "rotation": 0}
+    assert p.turned("RotateRight").rotation == 90 and p.turned("RotateLeft").rotation == 270
+    assert Pose(0, 0, 90).ahead() == Pose(1, 0, 90)
+    assert integrate(p, ["LookDown", "MoveAhead", "PickupObject"])[-1] == p.ahead()
+    frame = MapFrame(r0=24, c0=-24)
+    # FILM's frame: +x is -row, +z is +col, and o = -rotation
+    assert frame.cell(1, 0)[0] == frame.cell(0, 0)[0] - 1 and frame.cell(0, 1)[1] == frame.cell(0, 0)[1] + 1
+    assert frame.film_o(90) == 270 and frame.rotation_of(270) == 90
+
+
+def test_visibility_has_a_field_of_view_a_range_and_occlusion():
+    free = np.ones((48, 48), bool)
+    free[20, 26:] = False  # a wall across the row 20, right of the agent
+    seen = visible_cells(free, (24, 24), film_o=0.0)  # facing +col
+    assert seen[24, 30] and not seen[24, 18]  # ahead yes, behind no
+    assert not seen[24, 24 + 21]  # beyond 5 m
+    assert not seen[10, 24]  # 90 degrees off the heading
+    seen_up = visible_cells(free, (24, 30), film_o=270.0)  # facing -row, at the wall's column
+    assert seen_up[20, 30] and not seen_up[17, 30]  # the wall is seen, what is behind it is not
+
+
+def test_expert_replay_meets_the_success_rule_in_the_world():
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+
+    world = AlfredNavWorld(AlfredNavWorldConfig(observability="full"))
+    traj = next(t for t in iter_trajectories("valid_seen", limit=3) if not isinstance(t, AlfredDataError))
+    from adapters.alfred.expert import ExpertReplay
+
+    results = [world.play(ExpertReplay(), ep)[0] for ep in build_episodes(traj) if not isinstance(ep, EpisodeError)]
+    assert results and all(t.success and t.collisions == 0 for t in results)
+    task = world.make_task(next(e for e in build_episodes(traj) if not isinstance(e, EpisodeError)))
+    for _ in range(60):  # walking straight must hit a wall within 15 m: a collision, the agent stays
+        before = task.pose
+        task.step("MoveAhead")
+        if task.collisions:
+            assert task.pose == before
+            break
+    assert task.collisions == 1
+
+
+def test_pip_trains_on_alfred_states_and_plans_through_the_film_slot(tmp_path):
+    """A tiny PIP trained two steps on real train-split states, then played through the FILM slot."""
+    from adapters.alfred.world import AlfredNavWorld
+    from film_pip.config import load_config
+    from film_pip.planners.pip import PIPConfig, PIPPlanner
+    from film_pip.training import train
+    from tests.conftest import TINY_MODEL
+
+    cfg = load_config(raw={
+        "world": {"type": "alfred_nav"}, "planner": {"type": "film_fmm"}, "text_encoder": {"type": "onehot"},
+        "model": dict(TINY_MODEL), "data": {"episodes": 6, "seed": 3, "states_per_episode": 2},
+        "train": {"output_dir": str(tmp_path / "run"), "max_steps": 2, "batch_size": 4, "warmup_steps": 1}})
+    final = train(cfg, progress=False, log=lambda _: None)
+    world = AlfredNavWorld()
+    traj = next(t for t in iter_trajectories("valid_unseen", limit=2) if not isinstance(t, AlfredDataError))
+    eps = [e for e in build_episodes(traj) if not isinstance(e, EpisodeError)][:2]
+    for ep in eps:
+        ep.max_steps = 8
+    summary = world.evaluate(PIPPlanner(PIPConfig(checkpoint=str(final), num_inference_steps=2)), eps,
+                             output=tmp_path / "res.jsonl", progress=False, log=lambda _: None)
+    lines = [json.loads(l) for l in (tmp_path / "res.jsonl").read_text().splitlines()]
+    assert summary["episodes"] == 2 and summary["collisions"] == 0  # psi never moves into a known obstacle
+    assert all(len(r["poses"]) == len(r["actions"]) + 1 for r in lines)
+    assert summary["replans_mean"] >= 1

@@ -1,0 +1,92 @@
+"""FILM's conventions and the FILM planner slot, on hand-made ``planner_inputs``."""
+
+import numpy as np
+import pytest
+
+from adapters.film.conventions import MOVE_AHEAD, ROTATE_LEFT, ROTATE_RIGHT, STOP, pose_to_cell, turn_or_go
+from adapters.film.fmm_backend import FILMFMM, FILMFMMConfig
+from adapters.film.planner import FILMPlanner, canvas_request, pool_max
+
+
+def inputs(cell=(120, 120), o=0.0, goal_cell=None, obstacles=(), size=240):
+    """planner_inputs with the agent at ``cell`` (row, col) facing FILM heading ``o``."""
+    map_pred = np.zeros((size, size), np.float32)
+    for r0, r1, c0, c1 in obstacles:
+        map_pred[r0:r1, c0:c1] = 1.0
+    goal = np.zeros((size, size), np.float32)
+    if goal_cell is not None:
+        goal[goal_cell] = 1.0
+    # FILM: row = y*100/5 - gx1, col = x*100/5 - gy1
+    pose = np.array([(cell[1] + 0.5) * 0.05, (cell[0] + 0.5) * 0.05, o, 0, size, 0, size], np.float32)
+    return {"map_pred": map_pred, "exp_pred": np.ones((size, size), np.float32), "pose_pred": pose,
+            "goal": goal, "found_goal": int(goal_cell is not None), "wait": False}
+
+
+def test_pose_to_cell_follows_film():
+    cell, o = pose_to_cell([1.0, 2.0, 450.0, 10, 250, 5, 245])
+    assert cell == (int(2.0 * 100 / 5 - 10), int(1.0 * 100 / 5 - 5)) and o == 90.0
+
+
+@pytest.mark.parametrize("target, action", [
+    ((120, 140), MOVE_AHEAD),    # straight ahead along +col
+    ((140, 120), ROTATE_LEFT),   # +row is o = 90: turning left raises o
+    ((100, 120), ROTATE_RIGHT),  # -row is o = -90
+    ((130, 140), MOVE_AHEAD),    # within half a turn
+])
+def test_heading_to_action(target, action):
+    assert turn_or_go(0.0, (120, 120), target) == action
+
+
+def test_fmm_walks_to_the_goal_and_stops_facing_it():
+    planner = FILMPlanner(FILMFMM(FILMFMMConfig()))
+    planner.reset({})
+    cell, o = (120, 120), 0.0
+    goal = (120, 160)
+    actions = []
+    for _ in range(20):
+        a = planner.plan(inputs(cell, o, goal))
+        actions.append(a)
+        if a == STOP:
+            break
+        if a == MOVE_AHEAD:
+            cell = (cell[0], cell[1] + 5)
+    assert actions[-1] == STOP and set(actions[:-1]) == {MOVE_AHEAD}
+    assert np.hypot(goal[0] - cell[0], goal[1] - cell[1]) < 11  # FILM's stop rule
+
+
+def test_fmm_goes_around_a_wall_and_never_stops_without_the_goal():
+    planner = FILMPlanner(FILMFMM(FILMFMMConfig(exploration="frontier")))
+    planner.reset({})
+    wall = [(90, 150, 124, 127)]  # a wall right in front
+    first = planner.plan(inputs((120, 120), 0.0, (120, 150), wall))
+    assert first in (ROTATE_LEFT, ROTATE_RIGHT)  # the straight route is blocked
+    explore = planner.plan(inputs((120, 120), 0.0, None))
+    assert explore != STOP
+
+
+def test_canvas_request_pools_film_maps_x5():
+    inp = inputs((122, 57), 90.0, goal_cell=(10, 10), obstacles=[(0, 5, 0, 240)])
+    inp["sem_map_pred"] = np.zeros((1, 240, 240), np.float32)
+    inp["sem_map_pred"][0, 100:105, 100:105] = 1.0
+    inp["exp_pred"][:, 200:] = 0.0
+    req = canvas_request(inp, ["CounterTop"], "go to the counter")
+    assert req.shape == (48, 48) and req.agent == (24, 11) and req.heading == 90
+    grid = req.label_grid()
+    assert grid[0, 5] == "obstacle" and grid[20, 20] == "counter top" and grid[10, 45] == "unknown"
+    assert not req.passable[0, 5] and req.passable[req.agent]
+    assert pool_max(np.eye(10))[1, 1] == 1.0
+
+
+def test_recorded_planner_inputs_replay_to_the_same_actions():
+    """Regression: FILM planner_inputs recorded in the ALFRED world (tests/data/make_film_replays.py)."""
+    from pathlib import Path
+
+    from adapters.film.recording import load_recording
+
+    files = sorted((Path(__file__).parent / "data" / "film_replay").glob("*.npz"))
+    assert files
+    for path in files:
+        info, steps, actions = load_recording(path)
+        planner = FILMPlanner(FILMFMM(FILMFMMConfig()))
+        planner.reset(info)
+        assert [planner.plan(s) for s in steps] == actions, path.name
