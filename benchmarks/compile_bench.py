@@ -117,10 +117,11 @@ def table2(args) -> None:
 def table5(args) -> None:
     config = "configs/compile-p-mo2g.yaml"
     eps = episode_file("p-mo2g", args.n)
-    modes = {  # the shipped default (on the fly, replan on change, warm) is Table 2's PIP row
+    modes = {  # the shipped default (on the fly, replan on change, from noise) is Table 2's PIP row
         "1-shot": ["onthefly.shots=1"],
         "2-shot": ["onthefly.shots=2"],
         "on-the-fly": ["onthefly.replan_every=1", "onthefly.trigger=always"],
+        "on-the-fly, replan on change": ["onthefly.trigger=changed"],  # the shipped config's rule
     }
     rows = {}
     for mode, overrides in modes.items():

@@ -58,6 +58,7 @@ def learning_curves() -> list[str]:
         (logs / f"{run.parent.name}.jsonl").write_text(run.read_text())
     for log in sorted(logs.glob("*.jsonl")):
         evals = [json.loads(l)["eval"] for l in log.read_text().splitlines() if '"eval"' in l]
+        evals = [e for e in evals if "executed_sr" in e]  # CompILE curves; other worlds log other metrics
         if not evals:
             continue
         out += ["", f"**{log.stem}**", "",
@@ -71,11 +72,13 @@ def training_times() -> list[str]:
     out = ["## Training wall time of the shipped checkpoints", "",
            "From each checkpoint's `planner_config.json` (`training`), written by `film-pip train`. Both ran on "
            "this 2-core CPU, partly sharing it with other jobs, so these are upper bounds.", "",
-           "| checkpoint | command | steps | training states | wall (min) | size |", "|---|---|---|---|---|---|"]
+           "| checkpoint | command | starts from | steps | training states | wall (min) | size |",
+           "|---|---|---|---|---|---|---|"]
     for cfg in sorted((ROOT / "film_pip" / "checkpoints").glob("*/planner_config.json")):
         t = json.loads(cfg.read_text()).get("training", {})
         size = sum(p.stat().st_size for p in cfg.parent.rglob("*") if p.is_file()) / 1e6
-        out.append(f"| {cfg.parent.name} | `film-pip train configs/{cfg.parent.name}.yaml` | {t.get('steps')} | "
+        out.append(f"| {cfg.parent.name} | `film-pip train configs/{cfg.parent.name}.yaml` | "
+                   f"{t.get('init_from') or 'scratch'} | {t.get('steps')} | "
                    f"{t.get('states')} | {t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")
     return out + [""]
 

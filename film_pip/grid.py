@@ -103,3 +103,11 @@ def direction_vector(name: str) -> tuple[float, float]:
     """Unit (drow, dcol) of a compass direction."""
     angle = np.radians(COMPASS.index(name) * 45.0)
     return (-float(np.sin(angle)), float(np.cos(angle)))
+
+
+def gaussian_blob(shape: tuple[int, int], center: tuple[int, int], sigma: float) -> np.ndarray:
+    """A goal map: a Gaussian belief of width ``sigma`` cells around ``center``; one-hot at sigma 0."""
+    rows = np.arange(shape[0])[:, None]
+    cols = np.arange(shape[1])[None, :]
+    d2 = (rows - center[0]) ** 2 + (cols - center[1]) ** 2
+    return np.exp(-d2 / (2 * sigma * sigma)) if sigma > 0 else (d2 == 0).astype(float)

@@ -228,7 +228,8 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
     ema.copy_to(params)
     pipe.to("cpu")
     pipe.meta["training"] = {"steps": tc.max_steps, "wall_seconds": round(time.perf_counter() - started, 1),
-                             "device": str(device), "seed": tc.seed, "states": len(dataset)}
+                             "device": str(device), "seed": tc.seed, "states": len(dataset),
+                             "init_from": tc.init_from}
     final = out / "final"
     pipe.save_pretrained(final, fp16=True)
     log(f"saved {final}")

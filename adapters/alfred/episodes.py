@@ -12,17 +12,14 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
 from adapters.alfred.data import AlfredDataError, ObjectId, Trajectory
 from adapters.alfred.geometry import MOVES, Pose, integrate
+from film_pip.episode_files import EpisodeError, parse_line, read_lines
 
 FORMAT = 1
 MAX_STEPS = 100
-
-
-class EpisodeError(ValueError):
-    """One bad episode line, or a subgoal that cannot become an episode; names line/file and field."""
 
 
 class PoseSpec(BaseModel):
@@ -123,36 +120,12 @@ def episode_line(ep: AlfredEpisode) -> str:
     return json.dumps(ep.model_dump(mode="json"))
 
 
-def _describe(err: ValidationError) -> str:
-    parts = []
-    for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"])
-        msg = "unknown field" if e["type"] == "extra_forbidden" else e["msg"].removeprefix("Value error, ")
-        parts.append(f"field '{loc}': {msg}")
-    return "; ".join(parts)
-
-
 def parse_episode(line: str, lineno: int = 0) -> AlfredEpisode:
-    try:
-        data = json.loads(line)
-    except json.JSONDecodeError as err:
-        raise EpisodeError(f"line {lineno}: not valid JSON ({err.msg} at column {err.colno})") from None
-    if not isinstance(data, dict):
-        raise EpisodeError(f"line {lineno}: an episode must be a JSON object")
-    try:
-        return AlfredEpisode.model_validate(data)
-    except ValidationError as err:
-        raise EpisodeError(f"line {lineno} ({data.get('id', '?')}): {_describe(err)}") from None
+    return parse_line(AlfredEpisode, line, lineno)
 
 
 def read_episodes(path: str | Path) -> Iterator[AlfredEpisode | EpisodeError]:
-    with open(path) as f:
-        for lineno, line in enumerate(f, 1):
-            if line.strip():
-                try:
-                    yield parse_episode(line, lineno)
-                except EpisodeError as err:
-                    yield err
+    return read_lines(AlfredEpisode, path)
 
 
 def write_episodes(items: Iterable[AlfredEpisode | EpisodeError], out, log=print) -> int:

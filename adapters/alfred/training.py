@@ -23,13 +23,8 @@ from adapters.alfred.scene import build_scene
 from adapters.alfred.task import AlfredNavTask
 from adapters.film.planner import canvas_request, instruction_of
 from film_pip.data import DatasetBuilder, PlanDataset
+from film_pip.grid import gaussian_blob
 from film_pip.types import SPECIAL_LABELS
-
-
-def gaussian(shape: tuple[int, int], center: tuple[int, int], sigma: float) -> np.ndarray:
-    rows, cols = np.mgrid[0: shape[0], 0: shape[1]]
-    d2 = (rows - center[0]) ** 2 + (cols - center[1]) ** 2
-    return np.exp(-d2 / (2 * sigma * sigma)) if sigma > 0 else (d2 == 0).astype(float)
 
 
 def instruction_text(ep: AlfredEpisode) -> str:
@@ -92,7 +87,7 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
                     path[cell] = 1
                 sigma = 0.0 if task.target_found() else c.goal_sigma
                 builder.add(request.labels, request.label_names, instruction_text(ep), path,
-                            gaussian(request.shape, cells[-1], sigma))
+                            gaussian_blob(request.shape, cells[-1], sigma))
             if action != "Stop":
                 task.step(action)
     bar.close()

@@ -7,13 +7,13 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from film_pip.episode_files import EpisodeError, parse_line, read_lines
+
+__all__ = ["Episode", "EpisodeError", "ObjectSpec", "episode_line", "parse_episode", "read_episodes"]
 
 FORMAT = 1
-
-
-class EpisodeError(ValueError):
-    """One bad episode line. The message names the line and the field."""
 
 
 class ObjectSpec(BaseModel):
@@ -77,40 +77,13 @@ class Episode(BaseModel):
         raise KeyError(name)
 
 
-def _describe(err: ValidationError) -> str:
-    parts = []
-    for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"])
-        msg = e["msg"].removeprefix("Value error, ")
-        if e["type"] == "extra_forbidden":
-            msg = "unknown field"
-        parts.append(f"field '{loc}': {msg}" if loc else msg)
-    return "; ".join(parts)
-
-
 def parse_episode(line: str, lineno: int = 0) -> Episode:
-    try:
-        data = json.loads(line)
-    except json.JSONDecodeError as err:
-        raise EpisodeError(f"line {lineno}: not valid JSON ({err.msg} at column {err.colno})") from None
-    if not isinstance(data, dict):
-        raise EpisodeError(f"line {lineno}: an episode must be a JSON object")
-    try:
-        return Episode.model_validate(data)
-    except ValidationError as err:
-        raise EpisodeError(f"line {lineno} ({data.get('id', '?')}): {_describe(err)}") from None
+    return parse_line(Episode, line, lineno)
 
 
 def read_episodes(path: str | Path) -> Iterator[Episode | EpisodeError]:
     """Yields each line's episode, or the ``EpisodeError`` that line raised, and goes on."""
-    with open(path) as f:
-        for lineno, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            try:
-                yield parse_episode(line, lineno)
-            except EpisodeError as err:
-                yield err
+    return read_lines(Episode, path)
 
 
 def episode_line(ep: Episode) -> str:

@@ -13,7 +13,7 @@ from adapters.compile.generator import VOCABULARY, generate_episodes
 from adapters.compile.task import CompileTask
 from film_pip.config import DataConfig, TypedConfig
 from film_pip.data import DatasetBuilder, PlanDataset
-from film_pip.grid import in_grid, move_action, step_cell
+from film_pip.grid import gaussian_blob, in_grid, move_action, step_cell
 from film_pip.types import SPECIAL_LABELS
 
 
@@ -26,13 +26,6 @@ class CompileWorldConfig(TypedConfig):
     view_radius: int = Field(6, ge=1, description="P-MO2G's Chebyshev view radius")
     max_steps: int = Field(64, ge=1)
     goal_sigma: float = Field(1.5, ge=0, description="belief blob width while the target is unseen")
-
-
-def gaussian_blob(shape: tuple[int, int], center: tuple[int, int], sigma: float) -> np.ndarray:
-    rows = np.arange(shape[0])[:, None]
-    cols = np.arange(shape[1])[None, :]
-    d2 = (rows - center[0]) ** 2 + (cols - center[1]) ** 2
-    return np.exp(-d2 / (2 * sigma * sigma)) if sigma > 0 else (d2 == 0).astype(float)
 
 
 class CompileWorld:
