@@ -126,7 +126,7 @@ def table5(args) -> None:
     rows = {}
     for mode, overrides in modes.items():
         for start in ("noise", "warm"):
-            tag = f"table5-{mode.split(',')[0]}{'-changed' if 'changed' in mode else ''}-{start}"
+            tag = f"table5-{mode.split(',')[0]}{'-changed' if 'change' in mode else ''}-{start}"
             warm = ["planner.warm_start=" + ("true" if start == "warm" else "false")]
             rows[f"{mode}, from {start}"] = run_row(config, overrides + warm + args.overrides, eps, tag)
     save("table5", {"episodes": args.n, "rows": rows})

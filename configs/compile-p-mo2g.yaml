@@ -12,7 +12,7 @@ planner:
   checkpoint: builtin:compile-p-mo2g
   num_inference_steps: 5
   scheduler: ddim
-  warm_start: false  # measured: warm replans lost 4 pp SR at equal calls under the changed trigger
+  warm_start: false  # under the changed trigger warm starts save almost nothing (Table 5: 10.2 vs 10.5 calls)
   warm_strength: 0.4
 text_encoder:
   type: minilm
