@@ -19,11 +19,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from adapters.alfred.data import AlfredDataError, iter_trajectories, trajectory_files  # noqa: E402
 from adapters.alfred.episodes import EpisodeError, build_episodes, episode_line  # noqa: E402
 from adapters.alfred.world import AlfredNavWorld  # noqa: E402
-from benchmarks.compile_bench import RESULTS, machine  # noqa: E402
+from compile_bench import RESULTS, machine  # noqa: E402
 from film_pip.config import load_config  # noqa: E402
 from film_pip.planners import build_planner  # noqa: E402
 
@@ -73,13 +74,12 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict
 
 def table1(args) -> None:
     name = RESULTS / "table1-alfred.json"
-    old = json.loads(name.read_text()).get("settings", {}) if name.is_file() else {}
-    settings = dict(old)
+    settings: dict = {}
     for split in args.splits:
         eps = episode_file(split, args.trajectories, args.seed)
         for obs in args.observability:
             key = f"{split}, {obs}"
-            rows = dict(settings.get(key, {}))
+            rows: dict = {}
             for row, (config, overrides) in ROWS.items():
                 if args.rows and row not in args.rows:
                     continue
@@ -89,6 +89,10 @@ def table1(args) -> None:
                     rows[row] = result
             settings[key] = rows
     RESULTS.mkdir(parents=True, exist_ok=True)
+    old = json.loads(name.read_text()).get("settings", {}) if name.is_file() else {}  # re-read: runs may overlap
+    for key, rows in settings.items():
+        settings[key] = {**old.get(key, {}), **rows}
+    settings = {**old, **settings}
     name.write_text(json.dumps({
         "machine": machine(), "command": "python benchmarks/alfred_bench.py " + " ".join(sys.argv[1:]),
         "date": time.strftime("%Y-%m-%d"), "trajectories_per_split": args.trajectories or "all",

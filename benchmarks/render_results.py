@@ -19,6 +19,10 @@ PAPER_T2 = {  # Table 2 of the paper: SR, GD, precision, recall, F1
 }
 PAPER_T5 = {"1-shot": (28.60, 4.05, 31.07, 33.16, 32.08), "2-shot": (54.70, 2.33, 47.97, 51.52, 49.68),
             "on-the-fly": (99.90, 0.002, 93.34, 96.48, 94.88)}
+PAPER_T1 = {  # Table 1 of the paper (full ALFRED tasks, so not the same measure as navigation subgoals)
+    "FILM": {"seen": (25.4, 10.3, 38.8, 14.8), "unseen": (20.4, 8.1, 32.7, 12.2)},
+    "FILM + PIP": {"seen": (31.2, 15.3, 42.0, 17.8), "unseen": (26.1, 10.0, 39.7, 12.5)},
+}
 PAPER_NAME = {"PIP": "Ours", "PIP - o": "Ours - o", "PIP - g": "Ours - g"}
 
 
@@ -65,6 +69,27 @@ def learning_curves() -> list[str]:
                 "| step | wall (min) | executed SR | path F1 |", "|---|---|---|---|"]
         out += [f"| {e['step']} | {e['wall_seconds'] / 60:.1f} | {e['executed_sr']:.1f} | {e['path_f1']:.1f} |"
                 for e in evals]
+    return out
+
+
+def alfred_table() -> list[str]:
+    t1 = _load("table1-alfred")
+    if not t1:
+        return []
+    out = [f"## Table 1 analog: ALFRED navigation at map level ({t1['trajectories_per_split']} trajectories per split, "
+           f"seed {t1['seed']})", "", f"Command: `{t1['command']}` · machine: {t1['machine']} · {t1['date']}", "",
+           "Per navigation subgoal: SR, PLW-SR; per trajectory-annotation (all its navigation subgoals): task SR, GC, "
+           "PLW-GC. The paper's Table 1 scores whole ALFRED tasks (navigation and interaction) with FILM "
+           f"{PAPER_T1['FILM']} and FILM + PIP {PAPER_T1['FILM + PIP']} (SR, PLWSR, GC, PLWGC; seen / unseen), "
+           "so it is quoted, not compared cell by cell.", ""]
+    for setting, rows in t1["settings"].items():
+        out += [f"**{setting}**", "", "| row | episodes | SR | PLW-SR | task SR | GC | PLW-GC | collisions | psi repairs "
+                "| planning ms / step |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for name, r in rows.items():
+            out.append(f"| {name} | {r['episodes']} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | {_fmt(r['task_sr'], 1)} | "
+                       f"{_fmt(r['gc'], 1)} | {_fmt(r['plw_gc'], 1)} | {r['collisions']} | {r['psi_repairs']} | "
+                       f"{_fmt(r['planning_ms_per_step'], 2)} |")
+        out += commands(rows) + [""]
     return out
 
 
@@ -125,6 +150,7 @@ def main() -> None:
                          f"{r.get('ratio_to_fmm_batch1', r.get('ratio_to_fmm')):.1f} | "
                          f"{_fmt(r.get('plans_per_s_batch64'), 1)} |")
         lines.append("")
+    lines += alfred_table()
     lines += training_times()
     curves = learning_curves()
     if curves:
