@@ -79,9 +79,10 @@ def alfred_table() -> list[str]:
     out = [f"## Table 1 analog: ALFRED navigation at map level ({t1['trajectories_per_split']} trajectories per split, "
            f"seed {t1['seed']})", "", f"Command: `{t1['command']}` · machine: {t1['machine']} · {t1['date']}", "",
            "Per navigation subgoal: SR, PLW-SR; per trajectory-annotation (all its navigation subgoals): task SR, GC, "
-           "PLW-GC. The paper's Table 1 scores whole ALFRED tasks (navigation and interaction) with FILM "
-           f"{PAPER_T1['FILM']} and FILM + PIP {PAPER_T1['FILM + PIP']} (SR, PLWSR, GC, PLWGC; seen / unseen), "
-           "so it is quoted, not compared cell by cell.", ""]
+           "PLW-GC. The paper's Table 1 scores whole ALFRED tasks (navigation and interaction), so it is quoted, "
+           "not compared cell by cell (SR / PLWSR / GC / PLWGC): "
+           + "; ".join(f"{m} seen {' / '.join(map(str, v['seen']))}, unseen {' / '.join(map(str, v['unseen']))}"
+                       for m, v in PAPER_T1.items()) + ".", ""]
     for setting, rows in t1["settings"].items():
         out += [f"**{setting}**", "", "| row | episodes | SR | PLW-SR | task SR | GC | PLW-GC | collisions | psi repairs "
                 "| planning ms / step |", "|---|---|---|---|---|---|---|---|---|---|"]
