@@ -44,6 +44,7 @@ class AlfredNavWorld:
         self.config = config or AlfredNavWorldConfig()
         self.root = resolve_root(self.config.alfred_root)
         self._scenes: dict[str, SceneMap] = {}
+        self._eval_episodes: list[AlfredEpisode] | None = None
 
     def read(self, path: str | Path):
         return read_episodes(path)
@@ -71,8 +72,11 @@ class AlfredNavWorld:
         from adapters.alfred.data import iter_trajectories
         from adapters.alfred.episodes import build_episodes
 
-        eps = [e for t in iter_trajectories(self.config.eval_split, self.root) if not isinstance(t, AlfredDataError)
-               for e in build_episodes(t) if not isinstance(e, EpisodeError)]
+        if self._eval_episodes is None:  # read once; training calls this every eval_every steps
+            self._eval_episodes = [e for t in iter_trajectories(self.config.eval_split, self.root)
+                                   if not isinstance(t, AlfredDataError)
+                                   for e in build_episodes(t) if not isinstance(e, EpisodeError)]
+        eps = list(self._eval_episodes)
         random.Random(seed).shuffle(eps)
         with tempfile.TemporaryDirectory() as tmp:
             s = self.evaluate(planner, eps[:n], output=Path(tmp) / "r.jsonl", progress=False, log=lambda _: None)

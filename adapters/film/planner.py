@@ -55,6 +55,8 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
     (row, col), heading = pose_to_cell(inputs["pose_pred"])
     obstacle = pool_max(np.asarray(inputs["map_pred"], np.float32)) >= 0.5
     explored = pool_max(np.asarray(inputs.get("exp_pred", np.ones_like(inputs["map_pred"])), np.float32)) >= 0.5
+    if visited is not None:
+        obstacle &= ~visited  # a cell the agent stood on is free, whatever the map says
     words = [humanize(c) for c in categories]
     names = list(dict.fromkeys(list(SPECIAL_LABELS) + words))
     ids = {n: i for i, n in enumerate(names)}
@@ -66,8 +68,6 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
         for k, name in enumerate(words[: pooled.shape[0]]):
             labels[pooled[k]] = ids[name]
     agent = (row // POOL, col // POOL)
-    if visited is not None:
-        obstacle &= ~visited
     labels[agent] = ids[AGENT]
     labels[~explored] = ids[UNKNOWN]
     passable = ~obstacle
