@@ -15,10 +15,12 @@ text_encoder:
   type: minilm
 model:
   block_out_channels: [32, 64, 128]
-  # no attention at 48 x 48: cross-attention at 24 x 24 and 12 x 12 keeps a CPU step affordable
-  down_block_types: [DownBlock2D, CrossAttnDownBlock2D, CrossAttnDownBlock2D]
-  up_block_types: [CrossAttnUpBlock2D, CrossAttnUpBlock2D, UpBlock2D]
+  # attention only at 12 x 12 (1 m cells): success is within 1.5 m, so grounding at that
+  # resolution suffices, and a 2-core step drops from 2.4 s to 1.4 s (batch 32)
+  down_block_types: [DownBlock2D, DownBlock2D, CrossAttnDownBlock2D]
+  up_block_types: [CrossAttnUpBlock2D, UpBlock2D, UpBlock2D]
   layers_per_block: 1
+  canvas_channels: 32  # a learned projection of the 384-wide label table, before the gather
   prediction_type: sample
 data:
   episodes: 12000
@@ -26,7 +28,7 @@ data:
   states_per_episode: 3
 train:
   output_dir: runs/alfred-nav
-  max_steps: 1500
+  max_steps: 2000
   batch_size: 32
   learning_rate: 0.001
   warmup_steps: 100

@@ -118,6 +118,9 @@ class PIPModelSection(StrictModel):
     map_input: Literal["canvas", "vector"] = Field(
         "canvas", description="'vector' = the 'PIP - o' ablation: the map as one condensed token"
     )
+    canvas_channels: int | None = Field(
+        None, ge=1, description="null = the label width; n = a learned projection of the label table to n channels"
+    )
     canvas_scale: float | None = Field(
         None, description="multiplier on the label embeddings; null = sqrt(C), unit RMS per cell"
     )

@@ -133,13 +133,12 @@ def init_weights(pipe: PIPPipeline, spec: str, log: Callable[[str], None] = prin
     from film_pip.planners.pip import resolve_checkpoint
 
     source = PIPPipeline.from_pretrained(resolve_checkpoint(spec))
-    for name, module in (("unet", pipe.unet), ("map_encoder", pipe.map_encoder)):
-        other = getattr(source, name)
-        if (module is None) != (other is None):
-            raise ValueError(f"train.init_from={spec!r}: it has {'no ' if other is None else ''}{name}, "
-                             "this model does" + (" not" if module is None else ""))
-        if module is None:
-            continue
+    ours, theirs = pipe.components(), source.components()
+    for name in sorted(set(ours) ^ set(theirs)):
+        raise ValueError(f"train.init_from={spec!r}: it has {'no ' if name in ours else ''}{name}, "
+                         "this model does" + ("" if name in ours else " not"))
+    for name, module in ours.items():
+        other = theirs[name]
         try:
             module.load_state_dict({k: v.float() for k, v in other.state_dict().items()})
         except RuntimeError as err:
@@ -173,9 +172,9 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
     optimizer = torch.optim.AdamW(params, lr=tc.learning_rate, weight_decay=tc.weight_decay)
     lr_scheduler = get_cosine_schedule_with_warmup(optimizer, tc.warmup_steps, tc.max_steps)
     ema = EMAModel(params, decay=tc.ema_decay)
-    pipe.unet, optimizer, lr_scheduler = accelerator.prepare(pipe.unet, optimizer, lr_scheduler)
-    if pipe.map_encoder is not None:
-        pipe.map_encoder = accelerator.prepare(pipe.map_encoder)
+    optimizer, lr_scheduler = accelerator.prepare(optimizer, lr_scheduler)
+    for name, module in pipe.components().items():
+        setattr(pipe, name, accelerator.prepare(module))
     device = accelerator.device
     ema.to(device)
 
@@ -222,9 +221,8 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
                       lr_scheduler, ema, {"wall_seconds": time.perf_counter() - started})
     log_file.close()
 
-    pipe.unet = accelerator.unwrap_model(pipe.unet)
-    if pipe.map_encoder is not None:
-        pipe.map_encoder = accelerator.unwrap_model(pipe.map_encoder)
+    for name, module in pipe.components().items():
+        setattr(pipe, name, accelerator.unwrap_model(module))
     ema.copy_to(params)
     pipe.to("cpu")
     pipe.meta["training"] = {"steps": tc.max_steps, "wall_seconds": round(time.perf_counter() - started, 1),

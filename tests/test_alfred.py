@@ -79,8 +79,17 @@ def test_visibility_has_a_field_of_view_a_range_and_occlusion():
     assert seen[24, 30] and not seen[24, 18]  # ahead yes, behind no
     assert not seen[24, 24 + 21]  # beyond 5 m
     assert not seen[10, 24]  # 90 degrees off the heading
-    seen_up = visible_cells(free, (24, 30), film_o=270.0)  # facing -row, at the wall's column
+    seen_up = visible_cells(free, (24, 30), film_o=270.0, see_into_m=0.0)  # facing -row, at the wall's column
     assert seen_up[20, 30] and not seen_up[17, 30]  # the wall is seen, what is behind it is not
+    assert visible_cells(free, (24, 30), film_o=270.0)[17, 30]  # a one-cell counter is seen over
+
+
+def test_furniture_is_seen_into_and_deep_non_free_space_occludes():
+    free = np.ones((48, 48), bool)
+    free[18:, :] = False  # a counter from row 18 on, then the rest of the house
+    seen = visible_cells(free, (16, 20), film_o=90.0)  # facing +row, towards the counter
+    assert seen[18, 20] and seen[20, 20] and seen[22, 20]  # a sink 3 cells into the counter is seen
+    assert not seen[25, 20]  # 2 m into non-free space is not
 
 
 def test_expert_replay_meets_the_success_rule_in_the_world():

@@ -64,6 +64,33 @@ def test_fmm_goes_around_a_wall_and_never_stops_without_the_goal():
     assert explore != STOP
 
 
+def test_fmm_short_term_goal_never_lands_in_an_obstacle():
+    fmm = FILMFMM(FILMFMMConfig())
+    trav = np.ones((40, 40), bool)
+    trav[15:25, 25:] = False  # ahead of the agent
+    dist = np.full((40, 40), 10.0)
+    dist[20, 25] = 0.0  # a grown goal cell inside the obstacle
+    dist[15, 15] = 9.0  # the best traversible candidate
+    assert fmm.short_term_goal(dist, (20, 20), trav) == (15, 15)
+
+
+def test_fmm_turns_rather_than_walks_into_a_known_obstacle_on_the_45_degree_tie():
+    # the goal is diagonal (+row, +col) and straight ahead (+col) is a wall: FILM's rule says "ahead"
+    planner = FILMPlanner(FILMFMM(FILMFMMConfig()))
+    planner.reset({})
+    a = planner.plan(inputs((120, 120), 0.0, (160, 160), obstacles=[(100, 121, 126, 140)]))
+    assert a == ROTATE_LEFT  # towards +row (o = 90)
+
+
+def test_fmm_faces_the_goal_object_centre_before_stopping():
+    planner = FILMPlanner(FILMFMM(FILMFMMConfig()))
+    planner.reset({})
+    inp = inputs((120, 120), 0.0)
+    inp["goal"][121:136, 122:125] = 1.0  # nearest cell (121, 122) is 27 degrees off, the centre 69
+    inp["found_goal"] = 1
+    assert planner.plan(inp) == ROTATE_LEFT  # towards +row (o = 90), not Stop
+
+
 def test_canvas_request_pools_film_maps_x5():
     inp = inputs((122, 57), 90.0, goal_cell=(10, 10), obstacles=[(0, 5, 0, 240)])
     inp["sem_map_pred"] = np.zeros((1, 240, 240), np.float32)

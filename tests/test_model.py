@@ -117,6 +117,26 @@ def test_ablations_build_and_sample(onehot_encoder, tiny_data):
         loss.backward()
 
 
+def test_canvas_projection_trains_saves_and_reloads(tmp_path, onehot_encoder, tiny_data):
+    from tests.conftest import TINY_MODEL
+
+    cfg = PIPModelSection(**{**TINY_MODEL, "canvas_channels": 3})
+    pipe = _pipe(cfg, onehot_encoder, tiny_data)
+    assert pipe.unet.config.in_channels == 3 + 2
+    ids = torch.from_numpy(tiny_data.labels[:2].astype("int64"))
+    assert pipe.encode_canvas(ids).shape[1] == 3
+    loss = diffusion_loss(pipe, tiny_data, torch.arange(4), torch.Generator().manual_seed(0), 4.0,
+                          torch.device("cpu"))
+    loss.backward()
+    assert pipe.canvas_projection.proj.weight.grad.abs().sum() > 0
+    pipe.save_pretrained(tmp_path / "ckpt")
+    loaded = PIPPipeline.from_pretrained(tmp_path / "ckpt")
+    assert loaded.canvas_projection is not None
+    a, _ = pipe(ids, ["Go to the apple."] * 2, num_inference_steps=2, generator=torch.Generator().manual_seed(1))
+    b, _ = loaded(ids, ["Go to the apple."] * 2, num_inference_steps=2, generator=torch.Generator().manual_seed(1))
+    torch.testing.assert_close(a, b)
+
+
 def test_offpath_states_are_labelled_from_where_the_agent_stands():
     from film_pip.grid import bfs_distances
 

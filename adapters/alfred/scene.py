@@ -67,10 +67,15 @@ def build_scene(traj: Trajectory, plan: FloorPlan, size: int = 48) -> SceneMap:
 
 
 def visible_cells(free: np.ndarray, cell: tuple[int, int], film_o: float, fov_deg: float = 60.0,
-                  range_m: float = 5.0) -> np.ndarray:
+                  range_m: float = 5.0, see_into_m: float = 1.0) -> np.ndarray:
     """Cells seen from ``cell`` facing ``film_o`` (FILM degrees): inside the horizontal field of view
-    and the range, with no non-free cell strictly between the eye and the cell (the blocking cell
-    itself is seen, so the objects on a counter are)."""
+    and the range, and not occluded.
+
+    Non-free space occludes only once a ray has crossed more than ``see_into_m`` of it. The camera
+    stands above counters, tables and sinks (a sink's centre lies half a metre into its counter,
+    and no free cell is nearer), so the first metre of furniture is seen; deeper non-free space
+    (walls, the rest of the house) hides what lies beyond. ``see_into_m=0`` makes every non-free
+    cell a wall: the blocking cell itself is seen, nothing behind it."""
     size = free.shape[0]
     reach = range_m / STEP
     rows, cols = np.mgrid[0:size, 0:size]
@@ -85,7 +90,11 @@ def visible_cells(free: np.ndarray, cell: tuple[int, int], film_o: float, fov_de
     pr = np.rint(cell[0] + (tr[:, None] - cell[0]) * t).astype(int)
     pc = np.rint(cell[1] + (tc[:, None] - cell[1]) * t).astype(int)
     between = ~(((pr == tr[:, None]) & (pc == tc[:, None])) | ((pr == cell[0]) & (pc == cell[1])))
-    blocked = (~free[pr, pc]) & between
+    # count distinct cells, not samples: a ray samples each cell about twice
+    fresh = np.ones_like(pr, bool)
+    fresh[:, 1:] = (pr[:, 1:] != pr[:, :-1]) | (pc[:, 1:] != pc[:, :-1])
+    crossed = ((~free[pr, pc]) & between & fresh).sum(1)
+    visible = crossed <= int(round(see_into_m / STEP))
     seen = np.zeros_like(free)
-    seen[tr[~blocked.any(1)], tc[~blocked.any(1)]] = True
+    seen[tr[visible], tc[visible]] = True
     return seen

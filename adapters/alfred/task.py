@@ -20,10 +20,10 @@ class AlfredNavTask:
     rotations by 90 degrees, and success = Stop within 1.5 m of the target, facing its quadrant."""
 
     def __init__(self, episode: AlfredEpisode, scene: SceneMap, observability: str = "partial",
-                 fov_deg: float = 60.0, range_m: float = 5.0):
+                 fov_deg: float = 60.0, range_m: float = 5.0, see_into_m: float = 1.0):
         self.episode, self.scene = episode, scene
         self.observability = observability
-        self.fov_deg, self.range_m = fov_deg, range_m
+        self.fov_deg, self.range_m, self.see_into_m = fov_deg, range_m, see_into_m
         self.pose = episode.start_pose
         self.poses: list[Pose] = [self.pose]
         self.actions: list[str] = []
@@ -54,7 +54,7 @@ class AlfredNavTask:
             self.visited[cell] = True
             if self.observability != "full":
                 self.observed |= visible_cells(self.scene.free, cell, self.scene.frame.film_o(self.pose.rotation),
-                                               self.fov_deg, self.range_m)
+                                               self.fov_deg, self.range_m, self.see_into_m)
 
     def distance_to_target(self, pose: Pose | None = None) -> float:
         pose = pose or self.pose

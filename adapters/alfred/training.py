@@ -72,7 +72,7 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
     for ep, scene in train_episodes(world, data, log):
         bar.update(1)
         poses = integrate(ep.start_pose, ep.expert_actions)
-        task = AlfredNavTask(ep, scene, c.observability, c.fov_degrees, c.view_range_m)
+        task = AlfredNavTask(ep, scene, c.observability, c.fov_degrees, c.view_range_m, c.see_into_m)
         categories = scene.object_types()
         cells = [scene.frame.cell(p.ix, p.iz) for p in poses]
         if not all(scene.frame.inside(x) for x in cells):

@@ -31,6 +31,7 @@ class AlfredNavWorldConfig(TypedConfig):
     observability: Literal["full", "partial"] = "partial"
     fov_degrees: float = Field(60.0, gt=0, le=360)
     view_range_m: float = Field(5.0, gt=0)
+    see_into_m: float = Field(1.0, ge=0, description="partial: furniture is seen into this deep; deeper non-free space occludes")
     map_size: int = Field(48, ge=16, description="canvas cells of 25 cm")
     goal_sigma: float = Field(2.0, ge=0, description="training: goal belief blob width while the target is unseen")
     eval_split: Literal["valid_seen", "valid_unseen"] = Field("valid_seen", description="quick_eval's split")
@@ -58,7 +59,8 @@ class AlfredNavWorld:
 
     def make_task(self, episode: AlfredEpisode) -> AlfredNavTask:
         c = self.config
-        return AlfredNavTask(episode, self.scene(episode), c.observability, c.fov_degrees, c.view_range_m)
+        return AlfredNavTask(episode, self.scene(episode), c.observability, c.fov_degrees, c.view_range_m,
+                             c.see_into_m)
 
     def training_set(self, data, log=print):
         from adapters.alfred.training import training_set

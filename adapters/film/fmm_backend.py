@@ -5,6 +5,8 @@
 - the FMM distance to the goal cells; when the agent cannot reach them ("planner broken") the goal
   is grown until it can;
 - the short-term goal is the best of 9 candidates: the agent's cell and the 8 cells 5 cells away;
+- a diagonal short-term goal exactly on the 45 degree line, with a known obstacle straight ahead, is
+  turned to rather than walked at (a tie FILM's rule breaks towards "ahead");
 - stop when the distance is under 11 cells (once the goal is found), after turning to face it;
 - exploration while the goal is unseen: FILM's random goal, redrawn every 25 steps, or the nearest
   frontier (``exploration: frontier``).
@@ -16,10 +18,11 @@ from typing import Literal
 
 import numpy as np
 import skfmm
+from scipy import ndimage
 from pydantic import Field
 from skimage.morphology import dilation, disk, footprint_rectangle
 
-from adapters.film.conventions import MOVE_AHEAD, STOP, relative_angle, turn_or_go
+from adapters.film.conventions import MOVE_AHEAD, ROTATE_LEFT, ROTATE_RIGHT, STOP, relative_angle, turn_or_go
 from film_pip.config import TypedConfig
 
 _DIRECTIONS = [(0, 0)] + [(round(np.sin(a)), round(np.cos(a))) for a in np.radians(np.arange(0, 360, 45))]
@@ -129,27 +132,51 @@ class FILMFMM:
         dist = fmm_distance(trav, goal)
         info = {"found_goal": found, "distance": float(dist[cell]), "grown": grown}
         if found and dist[cell] < self.config.stop_distance:
-            gr, gc = np.nonzero(goal)
-            k = int(np.argmin(np.hypot(gr - cell[0], gc - cell[1])))
-            target = (float(gr[k]), float(gc[k]))
-            action = STOP if abs(relative_angle(heading, cell, target)) <= 45.0 else turn_or_go(heading, cell, target)
-            if action == MOVE_AHEAD:  # facing it already within half a turn: stop
-                action = STOP
-            return self._done(cell, heading, action, info)
-        stg = self.short_term_goal(dist, cell)
+            return self._done(cell, heading, self._face_then_stop(goal, cell, heading), info)
+        stg = self.short_term_goal(dist, cell, trav)
         if stg == cell:
-            if found:
-                return self._done(cell, heading, STOP, info)  # a local minimum next to the goal
+            if found:  # a local minimum: as close as the map allows
+                return self._done(cell, heading, self._face_then_stop(goal, cell, heading), info)
             self.explore_goal = None  # nowhere better to go: redraw the exploration goal
         info["stg"] = stg
-        return self._done(cell, heading, turn_or_go(heading, cell, stg), info)
+        action = turn_or_go(heading, cell, stg)
+        rel = relative_angle(heading, cell, stg)
+        if action == MOVE_AHEAD and rel != 0.0 and not self._ahead_traversible(trav, cell, heading):
+            # a diagonal short-term goal sits exactly on FILM's 45 degree line, where the rule says
+            # "ahead"; with 90 degree turns and 25 cm moves, ahead is then a known obstacle, so turn
+            action = ROTATE_RIGHT if rel > 0 else ROTATE_LEFT
+        return self._done(cell, heading, action, info)
 
-    def short_term_goal(self, dist: np.ndarray, cell: tuple[int, int]) -> tuple[int, int]:
+    def _ahead_traversible(self, trav: np.ndarray, cell: tuple[int, int], heading: float) -> bool:
+        o = np.radians(heading)
+        for k in range(1, self.config.step_size + 1):
+            r, c = int(round(cell[0] + k * np.sin(o))), int(round(cell[1] + k * np.cos(o)))
+            if not (0 <= r < trav.shape[0] and 0 <= c < trav.shape[1]) or not trav[r, c]:
+                return False
+        return True
+
+    @staticmethod
+    def _face_then_stop(goal: np.ndarray, cell: tuple[int, int], heading: float) -> int:
+        """Turn towards the nearest goal object's centre (not its nearest cell, which can sit on the
+        other side of the 45 degree line), then stop."""
+        parts, _ = ndimage.label(goal)
+        gr, gc = np.nonzero(goal)
+        k = int(np.argmin(np.hypot(gr - cell[0], gc - cell[1])))
+        rows, cols = np.nonzero(parts == parts[gr[k], gc[k]])
+        target = (float(rows.mean()), float(cols.mean()))
+        if abs(relative_angle(heading, cell, target)) <= 45.0:
+            return STOP
+        action = turn_or_go(heading, cell, target)
+        return STOP if action == MOVE_AHEAD else action
+
+    def short_term_goal(self, dist: np.ndarray, cell: tuple[int, int], trav: np.ndarray) -> tuple[int, int]:
+        """The best of FILM's 9 candidates. A grown goal covers obstacle cells at distance 0; those are
+        no place to step to, so only traversible candidates count."""
         best, best_d = cell, dist[cell]
         s = self.config.step_size
         for dr, dc in _DIRECTIONS[1:]:
             r, c = cell[0] + dr * s, cell[1] + dc * s
-            if 0 <= r < dist.shape[0] and 0 <= c < dist.shape[1] and dist[r, c] < best_d:
+            if 0 <= r < dist.shape[0] and 0 <= c < dist.shape[1] and trav[r, c] and dist[r, c] < best_d:
                 best, best_d = (r, c), dist[r, c]
         return best
 

@@ -19,11 +19,16 @@ def plan_channels(model_cfg: PIPModelSection) -> int:
     return 2 if model_cfg.goal_channel else 1
 
 
+def canvas_channels(model_cfg: PIPModelSection, label_dim: int) -> int:
+    """Channels per canvas cell the denoiser sees: the label width, or its learned projection."""
+    return model_cfg.canvas_channels or label_dim
+
+
 def build_unet(model_cfg: PIPModelSection, label_dim: int, token_dim: int,
                sample_size: int) -> UNet2DConditionModel:
-    """C = ``label_dim`` canvas channels + the plan channels in, the plan channels out."""
+    """C canvas channels + the plan channels in, the plan channels out."""
     out_ch = plan_channels(model_cfg)
-    in_ch = out_ch + (label_dim if model_cfg.map_input == "canvas" else 0)
+    in_ch = out_ch + (canvas_channels(model_cfg, label_dim) if model_cfg.map_input == "canvas" else 0)
     cross_dim = model_cfg.cross_attention_dim or token_dim
     kwargs = {}
     if cross_dim != token_dim:  # the paper maps L x 512 CLIP tokens to L x 1024
@@ -60,3 +65,23 @@ class MapVectorEncoder(ModelMixin, ConfigMixin):
         """(B, C, H, W) canvas -> (B, 1, token_dim)."""
         cells = self.cell(canvas.permute(0, 2, 3, 1))
         return self.proj(torch.nn.functional.silu(cells).flatten(1)).unsqueeze(1)
+
+
+class CanvasProjection(ModelMixin, ConfigMixin):
+    """A learned linear map of the label table to fewer channels, applied before the gather.
+
+    The denoiser's first convolution is linear in its input, so projecting 384-wide label
+    embeddings to a few dozen channels costs little capacity, while the gathered canvas and that
+    convolution shrink by the same factor (most of a CPU training step at 48 x 48). Unseen names
+    still work: their text embedding is projected like any other.
+    """
+
+    @register_to_config
+    def __init__(self, label_dim: int, channels: int):
+        super().__init__()
+        self.proj = torch.nn.Linear(label_dim, channels, bias=False)
+        torch.nn.init.normal_(self.proj.weight, std=label_dim ** -0.5)
+
+    def forward(self, table: torch.Tensor) -> torch.Tensor:
+        """(V, label_dim) label table -> (V, channels)."""
+        return self.proj(table)

@@ -7,6 +7,7 @@ frozen label-embedding table) and saves them diffusers-natively::
       unet/                      UNet2DConditionModel.save_pretrained (safetensors)
       scheduler/                 scheduler_config.json
       map_encoder/               only for the 'PIP - o' ablation
+      canvas_projection/         only where model.canvas_channels projects the label table
       planner_config.json        text encoder, canvas vocabulary, world, model section
 
 The label table is not saved: it is rebuilt from the text encoder and the vocabulary, so an
@@ -26,12 +27,14 @@ from diffusers import (DDIMScheduler, DPMSolverMultistepScheduler, UNet2DConditi
                        UniPCMultistepScheduler)
 
 from film_pip.config import PIPModelSection
-from film_pip.models.modeling_pip import MapVectorEncoder, build_unet, plan_channels
+from film_pip.models.modeling_pip import (CanvasProjection, MapVectorEncoder, build_unet, canvas_channels,
+                                          plan_channels)
 from film_pip.text_encoders import TextEncoder, build_text_encoder
 from film_pip.types import SPECIAL_LABELS
 
 SCHEDULERS = {"ddim": DDIMScheduler, "dpm": DPMSolverMultistepScheduler, "unipc": UniPCMultistepScheduler}
 PLANNER_CONFIG = "planner_config.json"
+OPTIONAL_COMPONENTS = {"map_encoder": MapVectorEncoder, "canvas_projection": CanvasProjection}
 
 
 def make_scheduler(model_cfg: PIPModelSection) -> DDIMScheduler:
@@ -49,8 +52,10 @@ def make_scheduler(model_cfg: PIPModelSection) -> DDIMScheduler:
 class PIPPipeline:
     def __init__(self, unet: UNet2DConditionModel, scheduler: DDIMScheduler, text_encoder: TextEncoder,
                  vocabulary: list[str], model_cfg: PIPModelSection, meta: dict[str, Any] | None = None,
-                 map_encoder: MapVectorEncoder | None = None, canvas_scale: float | None = None):
+                 map_encoder: MapVectorEncoder | None = None, canvas_scale: float | None = None,
+                 canvas_projection: CanvasProjection | None = None):
         self.unet = unet
+        self.canvas_projection = canvas_projection
         self.scheduler = scheduler
         self.text_encoder = text_encoder
         self.model_cfg = model_cfg
@@ -71,25 +76,34 @@ class PIPPipeline:
                size: tuple[int, int], meta: dict | None = None) -> "PIPPipeline":
         vocab = list(dict.fromkeys(list(SPECIAL_LABELS) + list(vocabulary)))
         unet = build_unet(model_cfg, text_encoder.label_dim, text_encoder.token_dim, size[0])
+        channels = canvas_channels(model_cfg, text_encoder.label_dim)
+        projection = None
+        if model_cfg.canvas_channels:
+            projection = CanvasProjection(text_encoder.label_dim, channels)
         map_encoder = None
         if model_cfg.map_input == "vector":
-            map_encoder = MapVectorEncoder(text_encoder.label_dim, size[0], size[1],
+            map_encoder = MapVectorEncoder(channels, size[0], size[1],
                                            model_cfg.cross_attention_dim or text_encoder.token_dim)
         meta = {"size": list(size), **(meta or {})}
-        return cls(unet, make_scheduler(model_cfg), text_encoder, vocab, model_cfg, meta, map_encoder)
+        return cls(unet, make_scheduler(model_cfg), text_encoder, vocab, model_cfg, meta, map_encoder,
+                   canvas_projection=projection)
 
     @property
     def device(self) -> torch.device:
         return self.unet.device
 
     def to(self, device: str | torch.device) -> "PIPPipeline":
-        self.unet.to(device)
-        if self.map_encoder is not None:
-            self.map_encoder.to(device)
+        for module in self.trainable_modules():
+            module.to(device)
         return self
 
+    def components(self) -> dict[str, torch.nn.Module]:
+        """The trained networks by folder name: the UNet and whichever optional ones exist."""
+        found = {name: getattr(self, name) for name in OPTIONAL_COMPONENTS if getattr(self, name) is not None}
+        return {"unet": self.unet, **found}
+
     def trainable_modules(self) -> list[torch.nn.Module]:
-        return [self.unet] + ([self.map_encoder] if self.map_encoder is not None else [])
+        return list(self.components().values())
 
     # -- conditioning ------------------------------------------------------------------------
     def label_ids(self, names: list[str]) -> torch.Tensor:
@@ -104,8 +118,10 @@ class PIPPipeline:
 
     def encode_canvas(self, label_ids: torch.Tensor) -> torch.Tensor:
         """(B, H, W) vocabulary ids -> (B, C, H, W) canvas, gathered at the point of use."""
-        table = self.label_table.to(label_ids.device)
-        return (table[label_ids] * self.canvas_scale).permute(0, 3, 1, 2).contiguous()
+        table = self.label_table.to(label_ids.device) * self.canvas_scale
+        if self.canvas_projection is not None:
+            table = self.canvas_projection(table.to(self.canvas_projection.dtype))
+        return table[label_ids].permute(0, 3, 1, 2).contiguous()
 
     def encode_instructions(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
         """(B, L, D) token embeddings and (B, L) mask; each distinct text is encoded once."""
@@ -179,9 +195,7 @@ class PIPPipeline:
     def save_pretrained(self, path: str | Path, fp16: bool = False) -> None:
         path = Path(path)
         path.mkdir(parents=True, exist_ok=True)
-        for name, module in (("unet", self.unet), ("map_encoder", self.map_encoder)):
-            if module is None:
-                continue
+        for name, module in self.components().items():
             if fp16:  # shipped checkpoints: half the bytes; loading casts back to float32
                 module = copy.deepcopy(module).half()
             module.save_pretrained(path / name, safe_serialization=True)
@@ -207,15 +221,14 @@ class PIPPipeline:
         model_cfg = PIPModelSection.model_validate(info.pop("model"))
         encoder = text_encoder or build_text_encoder(info["text_encoder"])
         unet = UNet2DConditionModel.from_pretrained(path / "unet", torch_dtype=torch.float32)
-        map_encoder = None
-        if (path / "map_encoder").is_dir():
-            map_encoder = MapVectorEncoder.from_pretrained(path / "map_encoder", torch_dtype=torch.float32)
+        optional = {name: kind.from_pretrained(path / name, torch_dtype=torch.float32).eval()
+                    for name, kind in OPTIONAL_COMPONENTS.items() if (path / name).is_dir()}
         scheduler = DDIMScheduler.from_pretrained(path / "scheduler")
         vocab = info.pop("vocabulary")
         scale = info.pop("canvas_scale")
         info.pop("text_encoder")
         info.pop("format", None)
-        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, map_encoder, scale)
+        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale, **optional)
         return pipe.to(device)
 
 
