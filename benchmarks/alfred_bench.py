@@ -2,6 +2,7 @@
 
     python benchmarks/alfred_bench.py table1 --trajectories 60            # a seeded sample of each split
     python benchmarks/alfred_bench.py table1 --trajectories 0 --rows FMM  # every trajectory
+    python benchmarks/alfred_bench.py timing --episodes 60                # planning ms / step, PIP vs FMM
 
 Episodes are whole trajectories (all their navigation subgoals and annotations), so task SR and GC are
 meaningful on a sample. Figures go to ``benchmarks/results/table1-alfred.json``; planning ms per step of
@@ -99,6 +100,45 @@ def table1(args) -> None:
         "seed": args.seed, "settings": settings}, indent=2))
 
 
+def timing(args) -> None:
+    """Planning ms per step of each row on the same episodes, interleaved episode by episode in one
+    process and one thread, so that the ratio to the first row (FMM) is fair; medians over episodes."""
+    import statistics
+
+    import torch
+    from tqdm.auto import tqdm
+
+    torch.set_num_threads(args.threads)
+    eps_path = episode_file(args.split, args.trajectories, args.seed)
+    players = {}
+    for row in args.rows:
+        config, overrides = ROWS[row]
+        cfg = load_config(ROOT / config, overrides + [f"world.observability={args.observability}"] + args.overrides)
+        players[row] = (AlfredNavWorld(cfg.world), build_planner(cfg.planner))
+    world = next(iter(players.values()))[0]
+    episodes = [e for e in world.read(eps_path) if not isinstance(e, EpisodeError)]
+    episodes = random.Random(args.seed).sample(episodes, min(args.episodes, len(episodes)))
+    per_step: dict[str, list[float]] = {row: [] for row in players}
+    success: dict[str, list[bool]] = {row: [] for row in players}
+    for ep in tqdm(episodes, desc="episodes", dynamic_ncols=True):
+        for row, (w, planner) in players.items():
+            task, stats = w.play(planner, ep)
+            per_step[row].append(1000.0 * stats["planning_seconds"] / max(task.steps, 1))
+            success[row].append(task.success)
+    base = statistics.median(per_step[args.rows[0]])
+    rows = {row: {"median_ms_per_step": round(statistics.median(v), 3), "mean_ms_per_step": round(statistics.fmean(v), 3),
+                  "ratio_to_" + args.rows[0].split(" (")[0].lower(): round(statistics.median(v) / base, 3),
+                  "sr": round(100.0 * sum(success[row]) / len(success[row]), 1)}
+            for row, v in per_step.items()}
+    for row, r in rows.items():
+        print(row, json.dumps(r))
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "alfred-timing.json").write_text(json.dumps({
+        "machine": machine(), "command": "python benchmarks/alfred_bench.py " + " ".join(sys.argv[1:]),
+        "date": time.strftime("%Y-%m-%d"), "split": args.split, "observability": args.observability,
+        "episodes": len(episodes), "threads": args.threads, "overrides": args.overrides, "rows": rows}, indent=2))
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -109,8 +149,17 @@ def main() -> None:
     s.add_argument("--observability", nargs="*", default=["partial", "full"])
     s.add_argument("--rows", nargs="*", default=None)
     s.add_argument("overrides", nargs="*", default=[])
+    s = sub.add_parser("timing")
+    s.add_argument("--split", default="valid_unseen")
+    s.add_argument("--observability", default="partial")
+    s.add_argument("--trajectories", type=int, default=20, help="the table1 sample the episodes come from")
+    s.add_argument("--episodes", type=int, default=60)
+    s.add_argument("--seed", type=int, default=300)
+    s.add_argument("--threads", type=int, default=1, help="torch threads (FMM is single-threaded)")
+    s.add_argument("--rows", nargs="*", default=["FMM (FILM's exploration)", "PIP"])
+    s.add_argument("overrides", nargs="*", default=[])
     args = p.parse_args()
-    {"table1": table1}[args.cmd](args)
+    {"table1": table1, "timing": timing}[args.cmd](args)
 
 
 if __name__ == "__main__":

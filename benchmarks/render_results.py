@@ -91,6 +91,16 @@ def alfred_table() -> list[str]:
                        f"{_fmt(r['gc'], 1)} | {_fmt(r['plw_gc'], 1)} | {r['collisions']} | {r['psi_repairs']} | "
                        f"{_fmt(r['planning_ms_per_step'], 2)} |")
         out += commands(rows) + [""]
+    tm = _load("alfred-timing")
+    if tm:
+        first = next(iter(tm["rows"]))
+        ratio_key = next(k for k in tm["rows"][first] if k.startswith("ratio_to_"))
+        out += [f"**Planning time per step, {tm['split']}, {tm['observability']}** ({tm['episodes']} episodes, each "
+                f"backend on the same episodes in turn, one process, {tm['threads']} thread)", "",
+                f"Command: `{tm['command']}` · machine: {tm['machine']} · {tm['date']}", "",
+                f"| row | median ms / step | mean ms / step | ratio to {first} (medians) | SR |", "|---|---|---|---|---|"]
+        out += [f"| {name} | {r['median_ms_per_step']:.2f} | {r['mean_ms_per_step']:.2f} | {r[ratio_key]:.2f}x | "
+                f"{r['sr']:.1f} |" for name, r in tm["rows"].items()] + [""]
     return out
 
 

@@ -135,3 +135,16 @@ def test_pip_trains_on_alfred_states_and_plans_through_the_film_slot(tmp_path):
     assert summary["episodes"] == 2 and summary["collisions"] == 0  # psi never moves into a known obstacle
     assert all(len(r["poses"]) == len(r["actions"]) + 1 for r in lines)
     assert summary["replans_mean"] >= 1
+
+
+def test_training_states_mix_full_and_partial_observability():
+    from adapters.alfred.training import training_set
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from film_pip.config import DataConfig
+
+    data = DataConfig(episodes=4, seed=3, states_per_episode=2)
+    unknown = lambda ds: [bool((ds.labels[i] == ds.vocabulary.index("unknown")).any()) for i in range(len(ds))]  # noqa: E731
+    partial = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=0.0)), data, progress=False)
+    full = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0)), data, progress=False)
+    assert all(unknown(partial)) and not any(unknown(full))
+    assert (full.path.sum((1, 2)) > 0).all() and np.isclose(full.goal.max((1, 2)), 1.0).all()

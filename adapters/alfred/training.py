@@ -6,6 +6,8 @@ made by the same code path as at planning time (``AlfredNavTask.planner_inputs``
 - path: the 25 cm cells the expert still occupies, from this pose to the end of the subgoal;
 - goal: the expert's final cell, where the agent must stand; one-hot once the target object has
   been seen, a belief blob (``goal_sigma``) before.
+A share of the episodes (``train_full_fraction``) is drawn fully observed, so the one checkpoint
+also knows maps without unknown cells (the ``full`` setting).
 """
 
 from __future__ import annotations
@@ -72,7 +74,8 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
     for ep, scene in train_episodes(world, data, log):
         bar.update(1)
         poses = integrate(ep.start_pose, ep.expert_actions)
-        task = AlfredNavTask(ep, scene, c.observability, c.fov_degrees, c.view_range_m, c.see_into_m)
+        observability = "full" if rng.random() < c.train_full_fraction else c.observability
+        task = AlfredNavTask(ep, scene, observability, c.fov_degrees, c.view_range_m, c.see_into_m)
         categories = scene.object_types()
         cells = [scene.frame.cell(p.ix, p.iz) for p in poses]
         if not all(scene.frame.inside(x) for x in cells):
