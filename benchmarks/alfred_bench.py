@@ -52,7 +52,9 @@ def episode_file(split: str, trajectories: int, seed: int) -> Path:
     return path
 
 
-def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict | None:
+def run_row(config: str, overrides: list[str], episodes: Path, tag: str, fresh: bool = False) -> dict | None:
+    """One row on one episode file. Results are appended as episodes finish, so a killed run resumes
+    where it stopped; ``fresh`` starts over (after a planner change)."""
     cfg = load_config(ROOT / config, overrides)
     try:
         planner = build_planner(cfg.planner)
@@ -61,8 +63,9 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict
         return None
     world = AlfredNavWorld(cfg.world)
     out = RESULTS / "runs" / f"{tag}.jsonl"
-    for suffix in (".jsonl", ".metrics.jsonl", ".summary.json"):
-        out.with_name(tag + suffix).unlink(missing_ok=True)
+    if fresh:
+        for suffix in (".jsonl", ".metrics.jsonl", ".summary.json"):
+            out.with_name(tag + suffix).unlink(missing_ok=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     summary = world.evaluate(planner, world.read(episodes), output=out, progress=True)
@@ -74,28 +77,29 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict
 
 
 def table1(args) -> None:
-    name = RESULTS / "table1-alfred.json"
-    settings: dict = {}
     for split in args.splits:
         eps = episode_file(split, args.trajectories, args.seed)
         for obs in args.observability:
-            key = f"{split}, {obs}"
-            rows: dict = {}
             for row, (config, overrides) in ROWS.items():
                 if args.rows and row not in args.rows:
                     continue
                 tag = f"alfred-{split}-{obs}-" + row.split(" (")[0].replace(" ", "").replace("-", "minus").replace("+", "plus").lower()
-                result = run_row(config, overrides + [f"world.observability={obs}"] + args.overrides, eps, tag)
+                result = run_row(config, overrides + [f"world.observability={obs}"] + args.overrides, eps, tag, args.fresh)
                 if result is not None:
-                    rows[row] = result
-            settings[key] = rows
+                    save_row(args, f"{split}, {obs}", row, result)
+
+
+def save_row(args, setting: str, row: str, result: dict) -> None:
+    """Merge one row into table1-alfred.json at once (re-read first: other runs may write it too)."""
+    name = RESULTS / "table1-alfred.json"
     RESULTS.mkdir(parents=True, exist_ok=True)
-    old = json.loads(name.read_text()).get("settings", {}) if name.is_file() else {}  # re-read: runs may overlap
-    for key, rows in settings.items():
-        settings[key] = {**old.get(key, {}), **rows}
-    settings = {**old, **settings}
+    data = json.loads(name.read_text()) if name.is_file() else {}
+    settings = data.get("settings", {})
+    settings.setdefault(setting, {})[row] = result
+    commands = data.get("commands", [])
+    command = "python benchmarks/alfred_bench.py " + " ".join(sys.argv[1:])
     name.write_text(json.dumps({
-        "machine": machine(), "command": "python benchmarks/alfred_bench.py " + " ".join(sys.argv[1:]),
+        "machine": machine(), "commands": commands + [command] * (command not in commands),
         "date": time.strftime("%Y-%m-%d"), "trajectories_per_split": args.trajectories or "all",
         "seed": args.seed, "settings": settings}, indent=2))
 
@@ -148,6 +152,7 @@ def main() -> None:
     s.add_argument("--splits", nargs="*", default=["valid_seen", "valid_unseen"])
     s.add_argument("--observability", nargs="*", default=["partial", "full"])
     s.add_argument("--rows", nargs="*", default=None)
+    s.add_argument("--fresh", action="store_true", help="discard a row's earlier results instead of resuming")
     s.add_argument("overrides", nargs="*", default=[])
     s = sub.add_parser("timing")
     s.add_argument("--split", default="valid_unseen")

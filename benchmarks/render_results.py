@@ -77,7 +77,7 @@ def alfred_table() -> list[str]:
     if not t1:
         return []
     out = [f"## Table 1 analog: ALFRED navigation at map level ({t1['trajectories_per_split']} trajectories per split, "
-           f"seed {t1['seed']})", "", f"Command: `{t1['command']}` · machine: {t1['machine']} · {t1['date']}", "",
+           f"seed {t1['seed']})", "", f"Commands: {', '.join(f'`{c}`' for c in t1.get('commands', [t1.get('command')]))} · machine: {t1['machine']} · {t1['date']}", "",
            "Per navigation subgoal: SR, PLW-SR; per trajectory-annotation (all its navigation subgoals): task SR, GC, "
            "PLW-GC. The paper's Table 1 scores whole ALFRED tasks (navigation and interaction), so it is quoted, "
            "not compared cell by cell (SR / PLWSR / GC / PLWGC): "

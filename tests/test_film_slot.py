@@ -117,3 +117,16 @@ def test_recorded_planner_inputs_replay_to_the_same_actions():
         planner = FILMPlanner(FILMFMM(FILMFMMConfig()))
         planner.reset(info)
         assert [planner.plan(s) for s in steps] == actions, path.name
+
+
+def test_grid_backend_looks_around_for_an_unseen_goal_before_stopping():
+    """A grid plan that ends without the goal object in sight turns to look for it, then stops."""
+    from film_pip.planners.fmm import FMMPlanner
+
+    planner = FILMPlanner(FMMPlanner())
+    planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
+    inp = inputs((122, 122), 0.0)
+    inp["sem_map_pred"] = np.zeros((1, 240, 240), np.float32)
+    actions = [planner.plan(inp) for _ in range(4)]
+    assert actions[:3] == [ROTATE_LEFT] * 3
+    assert STOP in actions or planner.plan(inp) == STOP

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy import ndimage
 
 STOP, MOVE_AHEAD, ROTATE_LEFT, ROTATE_RIGHT = 0, 1, 2, 3
 ACTION_NAMES = {STOP: "Stop", MOVE_AHEAD: "MoveAhead", ROTATE_LEFT: "RotateLeft", ROTATE_RIGHT: "RotateRight"}
@@ -46,3 +47,17 @@ def turn_or_go(heading: float, start: tuple[int, int], cell: tuple[float, float]
     if rel < -TURN_ANGLE / 2.0:
         return ROTATE_LEFT
     return MOVE_AHEAD
+
+
+def face_then_stop(goal: np.ndarray, cell: tuple[int, int], heading: float) -> int:
+    """Turn towards the nearest goal object's centre, then stop. The centre, not the nearest cell:
+    that one can sit on the other side of the 45 degree line."""
+    parts, _ = ndimage.label(goal)
+    gr, gc = np.nonzero(goal)
+    k = int(np.argmin(np.hypot(gr - cell[0], gc - cell[1])))
+    rows, cols = np.nonzero(parts == parts[gr[k], gc[k]])
+    target = (float(rows.mean()), float(cols.mean()))
+    if abs(relative_angle(heading, cell, target)) <= TURN_ANGLE / 2.0:
+        return STOP
+    action = turn_or_go(heading, cell, target)
+    return STOP if action == MOVE_AHEAD else action

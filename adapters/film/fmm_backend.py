@@ -18,11 +18,11 @@ from typing import Literal
 
 import numpy as np
 import skfmm
-from scipy import ndimage
 from pydantic import Field
 from skimage.morphology import dilation, disk, footprint_rectangle
 
-from adapters.film.conventions import MOVE_AHEAD, ROTATE_LEFT, ROTATE_RIGHT, STOP, relative_angle, turn_or_go
+from adapters.film.conventions import (MOVE_AHEAD, ROTATE_LEFT, ROTATE_RIGHT, face_then_stop, relative_angle,
+                                       turn_or_go)
 from film_pip.config import TypedConfig
 
 _DIRECTIONS = [(0, 0)] + [(round(np.sin(a)), round(np.cos(a))) for a in np.radians(np.arange(0, 360, 45))]
@@ -34,6 +34,7 @@ class FILMFMMConfig(TypedConfig):
     random_goal_every: int = Field(25, ge=1)
     step_size: int = Field(5, ge=1, description="cells to a short-term goal")
     stop_distance: float = Field(11.0, gt=0, description="stop under this FMM distance (cells)")
+    frontier_min_cells: float = Field(20.0, ge=0, description="frontier exploration: nearest frontier considered (cells)")
     seed: int = 0
 
 
@@ -104,8 +105,20 @@ class FILMFMM:
         if self.config.exploration == "frontier":
             known = exp > 0.5
             frontier = trav & known & dilation(~known, footprint_rectangle((3, 3)))
+            # the edges of the view cone start beside the agent: only frontiers a metre away or more
+            # lead somewhere new, and the agent keeps its frontier until it is explored (a new
+            # nearest one every step makes it dither on the spot)
+            rows, cols = np.ogrid[: trav.shape[0], : trav.shape[1]]
+            away = np.hypot(rows - cell[0], cols - cell[1])
+            frontier &= away >= self.config.frontier_min_cells
             if frontier.any():
-                return frontier
+                kept = self.explore_goal
+                if kept is None or not frontier[kept]:
+                    fr, fc = np.nonzero(frontier)
+                    k = int(np.argmin(away[fr, fc]))
+                    self.explore_goal = (int(fr[k]), int(fc[k]))
+                goal[self.explore_goal] = True
+                return goal
         if self.explore_goal is None or self.steps % self.config.random_goal_every == 0 \
                 or np.hypot(cell[0] - self.explore_goal[0], cell[1] - self.explore_goal[1]) < self.config.stop_distance:
             self.explore_goal = (int(self.rng.integers(0, trav.shape[0])), int(self.rng.integers(0, trav.shape[1])))
@@ -132,11 +145,11 @@ class FILMFMM:
         dist = fmm_distance(trav, goal)
         info = {"found_goal": found, "distance": float(dist[cell]), "grown": grown}
         if found and dist[cell] < self.config.stop_distance:
-            return self._done(cell, heading, self._face_then_stop(goal, cell, heading), info)
+            return self._done(cell, heading, face_then_stop(goal, cell, heading), info)
         stg = self.short_term_goal(dist, cell, trav)
         if stg == cell:
             if found:  # a local minimum: as close as the map allows
-                return self._done(cell, heading, self._face_then_stop(goal, cell, heading), info)
+                return self._done(cell, heading, face_then_stop(goal, cell, heading), info)
             self.explore_goal = None  # nowhere better to go: redraw the exploration goal
         info["stg"] = stg
         action = turn_or_go(heading, cell, stg)
@@ -154,20 +167,6 @@ class FILMFMM:
             if not (0 <= r < trav.shape[0] and 0 <= c < trav.shape[1]) or not trav[r, c]:
                 return False
         return True
-
-    @staticmethod
-    def _face_then_stop(goal: np.ndarray, cell: tuple[int, int], heading: float) -> int:
-        """Turn towards the nearest goal object's centre (not its nearest cell, which can sit on the
-        other side of the 45 degree line), then stop."""
-        parts, _ = ndimage.label(goal)
-        gr, gc = np.nonzero(goal)
-        k = int(np.argmin(np.hypot(gr - cell[0], gc - cell[1])))
-        rows, cols = np.nonzero(parts == parts[gr[k], gc[k]])
-        target = (float(rows.mean()), float(cols.mean()))
-        if abs(relative_angle(heading, cell, target)) <= 45.0:
-            return STOP
-        action = turn_or_go(heading, cell, target)
-        return STOP if action == MOVE_AHEAD else action
 
     def short_term_goal(self, dist: np.ndarray, cell: tuple[int, int], trav: np.ndarray) -> tuple[int, int]:
         """The best of FILM's 9 candidates. A grown goal covers obstacle cells at distance 0; those are

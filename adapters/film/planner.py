@@ -12,7 +12,8 @@ The backend is any registered planner:
   pooled x5, the semantic channels become cells labelled with their category names, and the next
   waypoint of the plan is turned into FILM's action by FILM's own turn rule. It replans when the
   route runs out, when the next cell turns out blocked, or when the goal is first seen; psi's
-  routes never enter a known obstacle.
+  routes never enter a known obstacle. At the end of a plan it faces the goal object and stops,
+  or, with the object not yet seen, looks around for it first.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from adapters.film.conventions import MOVE_AHEAD, STOP, pose_to_cell, relative_angle, turn_or_go
+from adapters.film.conventions import ROTATE_LEFT, STOP, face_then_stop, pose_to_cell, turn_or_go
 from adapters.film.fmm_backend import FILMFMM
 from film_pip.planners.base import Planner, build_planner
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
@@ -77,6 +78,8 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
 
 
 class FILMPlanner:
+    max_look_arounds = 1  # full turns at a plan's end that may lead to another plan
+
     def __init__(self, backend: Planner | FILMFMM):
         self.backend = backend
         self.reset()
@@ -94,6 +97,8 @@ class FILMPlanner:
         self.plan_obj: Plan | None = None
         self.visited: np.ndarray | None = None
         self.found_before = False
+        self.look_turns = 0  # quarter turns looking for the goal object where the plan ended
+        self.look_arounds = 0
         self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
         if isinstance(self.backend, FILMFMM):
             self.backend.reset()
@@ -133,7 +138,7 @@ class FILMPlanner:
             nxt = self.route[0]
             target = (nxt[0] * POOL + POOL // 2, nxt[1] * POOL + POOL // 2)
             return turn_or_go(heading, cell, target)
-        return self._arrive(inputs, cell, heading)
+        return self._arrive(request, inputs, cell, heading)
 
     def _replan(self, request: PlanRequest) -> None:
         plan = self.backend.plan(request)
@@ -143,22 +148,21 @@ class FILMPlanner:
         self.stats["denoiser_calls"] += plan.denoiser_calls
         self.stats["repairs"] += plan.repairs
 
-    def _arrive(self, inputs: dict, cell: tuple[int, int], heading: float) -> int:
-        """At the plan's goal: face the goal (the plan's goal map peak, else the goal map), then stop."""
-        face = None
-        plan = self.plan_obj
-        canvas_cell = (cell[0] // POOL, cell[1] // POOL)
-        if plan is not None and plan.goal_map is not None:
-            r, c = np.unravel_index(int(np.argmax(plan.goal_map)), plan.goal_map.shape)
-            if (r, c) != canvas_cell:
-                face = (r * POOL + POOL // 2, c * POOL + POOL // 2)
-        goal = np.asarray(inputs.get("goal", np.zeros(1)))
+    def _arrive(self, request: PlanRequest, inputs: dict, cell: tuple[int, int], heading: float) -> int:
+        """At the plan's goal. With the goal object in sight: face its centre and stop. Without it (the
+        plan went where the object was believed to be): look around, a quarter turn at a time; a
+        full turn that does not find it ends in one more plan from the map it revealed, then Stop."""
+        goal = np.asarray(inputs.get("goal", np.zeros(1))) > 0.5
         if inputs.get("found_goal") and goal.any():
-            gr, gc = np.nonzero(goal > 0.5)
-            k = int(np.argmin(np.hypot(gr - cell[0], gc - cell[1])))
-            face = face or (int(gr[k]), int(gc[k]))
-        if face is not None and abs(relative_angle(heading, cell, face)) > 45.0:
-            action = turn_or_go(heading, cell, face)
-            if action != MOVE_AHEAD:
-                return action
+            return face_then_stop(goal, cell, heading)
+        if self.look_turns < 3:
+            self.look_turns += 1
+            return ROTATE_LEFT
+        if self.look_arounds < self.max_look_arounds:
+            self.look_arounds += 1
+            self.look_turns = 0
+            self._replan(request)
+            if self.route:
+                nxt = self.route[0]
+                return turn_or_go(heading, cell, (nxt[0] * POOL + POOL // 2, nxt[1] * POOL + POOL // 2))
         return STOP
