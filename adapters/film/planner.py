@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from adapters.film.conventions import ROTATE_LEFT, STOP, face_then_stop, pose_to_cell, turn_or_go
+from adapters.film.conventions import (RESOLUTION_CM, ROTATE_LEFT, STOP, face_then_stop, pose_to_cell,
+                                       turn_or_go)
 from adapters.film.fmm_backend import FILMFMM
 from film_pip.planners.base import Planner, build_planner
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
@@ -79,6 +80,8 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
 
 class FILMPlanner:
     max_look_arounds = 1  # full turns at a plan's end that may lead to another plan
+    stop_radius_m = 1.0  # a plan that ends farther than this from the seen goal object is made again
+    max_far_replans = 2
 
     def __init__(self, backend: Planner | FILMFMM):
         self.backend = backend
@@ -99,6 +102,7 @@ class FILMPlanner:
         self.found_before = False
         self.look_turns = 0  # quarter turns looking for the goal object where the plan ended
         self.look_arounds = 0
+        self.far_replans = 0
         self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
         if isinstance(self.backend, FILMFMM):
             self.backend.reset()
@@ -135,9 +139,7 @@ class FILMPlanner:
         if stale:
             self._replan(request)
         if self.route:
-            nxt = self.route[0]
-            target = (nxt[0] * POOL + POOL // 2, nxt[1] * POOL + POOL // 2)
-            return turn_or_go(heading, cell, target)
+            return self._towards(self.route[0], cell, heading)
         return self._arrive(request, inputs, cell, heading)
 
     def _replan(self, request: PlanRequest) -> None:
@@ -154,6 +156,15 @@ class FILMPlanner:
         full turn that does not find it ends in one more plan from the map it revealed, then Stop."""
         goal = np.asarray(inputs.get("goal", np.zeros(1))) > 0.5
         if inputs.get("found_goal") and goal.any():
+            gr, gc = np.nonzero(goal)
+            near_m = float(np.hypot(gr - cell[0], gc - cell[1]).min()) * RESOLUTION_CM / 100.0
+            if near_m > self.stop_radius_m and self.far_replans < self.max_far_replans:
+                # FILM stops only near its goal; a plan that ended short of the object is made again
+                # from here, where the model sees the object from closer
+                self.far_replans += 1
+                self._replan(request)
+                if self.route:
+                    return self._towards(self.route[0], cell, heading)
             return face_then_stop(goal, cell, heading)
         if self.look_turns < 3:
             self.look_turns += 1
@@ -163,6 +174,10 @@ class FILMPlanner:
             self.look_turns = 0
             self._replan(request)
             if self.route:
-                nxt = self.route[0]
-                return turn_or_go(heading, cell, (nxt[0] * POOL + POOL // 2, nxt[1] * POOL + POOL // 2))
+                return self._towards(self.route[0], cell, heading)
         return STOP
+
+    @staticmethod
+    def _towards(waypoint: tuple[int, int], cell: tuple[int, int], heading: float) -> int:
+        """FILM's turn rule towards a canvas cell's centre, in FILM's 5 cm cells."""
+        return turn_or_go(heading, cell, (waypoint[0] * POOL + POOL // 2, waypoint[1] * POOL + POOL // 2))
