@@ -83,7 +83,7 @@ def table1(args) -> None:
             for row, (config, overrides) in ROWS.items():
                 if args.rows and row not in args.rows:
                     continue
-                tag = f"alfred-{split}-{obs}-" + row.split(" (")[0].replace(" ", "").replace("-", "minus").replace("+", "plus").lower()
+                tag = f"alfred-{split}-t{args.trajectories or 'all'}-{obs}-" + row.split(" (")[0].replace(" ", "").replace("-", "minus").replace("+", "plus").lower()
                 result = run_row(config, overrides + [f"world.observability={obs}"] + args.overrides, eps, tag, args.fresh)
                 if result is not None:
                     save_row(args, f"{split}, {obs}", row, result)

@@ -17,11 +17,11 @@ done
 # the paper's recipe, rejected here: epsilon prediction at lr 2e-4
 [ -z "${COMPILE_SETTINGS-x}" ] || film-pip train configs/compile-mo1g.yaml model.prediction_type=epsilon train.learning_rate=0.0002 \
   train.output_dir=runs/compile-mo1g-epsilon train.max_steps=$steps train.eval_every=250
-# ALFRED navigation, PIP - g (Table 1): the shipped alfred-nav config without the goal channel, at
-# half its steps; it shares the shipped run's cached training states (same world and data sections)
+# ALFRED navigation, PIP - g (Table 1): the shipped alfred-nav config without the goal channel, at a
+# quarter of its steps; it shares the shipped run's cached training states (same world and data sections)
 if [ "${ALFRED:-1}" = 1 ]; then
   mkdir -p runs/alfred-nav-no-g
   [ -e runs/alfred-nav-no-g/dataset ] || [ ! -d runs/alfred-nav/dataset ] || ln -s ../alfred-nav/dataset runs/alfred-nav-no-g/dataset
   film-pip train configs/alfred-nav-pip.yaml model.goal_channel=false \
-    train.output_dir=runs/alfred-nav-no-g train.max_steps=${ALFRED_STEPS:-1000} train.eval_every=500
+    train.output_dir=runs/alfred-nav-no-g train.max_steps=${ALFRED_STEPS:-500} train.eval_every=0
 fi

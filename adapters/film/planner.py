@@ -162,9 +162,9 @@ class FILMPlanner:
                 # FILM stops only near its goal; a plan that ended short of the object is made again
                 # from here, where the model sees the object from closer
                 self.far_replans += 1
-                self._replan(request)
-                if self.route:
-                    return self._towards(self.route[0], cell, heading)
+                action = self._replan_and_go(request, cell, heading)
+                if action is not None:
+                    return action
             return face_then_stop(goal, cell, heading)
         if self.look_turns < 3:
             self.look_turns += 1
@@ -172,10 +172,15 @@ class FILMPlanner:
         if self.look_arounds < self.max_look_arounds:
             self.look_arounds += 1
             self.look_turns = 0
-            self._replan(request)
-            if self.route:
-                return self._towards(self.route[0], cell, heading)
+            action = self._replan_and_go(request, cell, heading)
+            if action is not None:
+                return action
         return STOP
+
+    def _replan_and_go(self, request: PlanRequest, cell: tuple[int, int], heading: float) -> int | None:
+        """A new plan from here and the first action along it; None when it does not move."""
+        self._replan(request)
+        return self._towards(self.route[0], cell, heading) if self.route else None
 
     @staticmethod
     def _towards(waypoint: tuple[int, int], cell: tuple[int, int], heading: float) -> int:
