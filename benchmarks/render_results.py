@@ -83,7 +83,11 @@ def alfred_table() -> list[str]:
            "not compared cell by cell (SR / PLWSR / GC / PLWGC): "
            + "; ".join(f"{m} seen {' / '.join(map(str, v['seen']))}, unseen {' / '.join(map(str, v['unseen']))}"
                        for m, v in PAPER_T1.items()) + ".", ""]
+    order = ["FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP - g", "expert"]
+    out += ["The rows ran two at a time on the 2 cores, so their planning ms / step are only indicative; the "
+            "timing table below compares the backends fairly.", ""]
     for setting, rows in t1["settings"].items():
+        rows = dict(sorted(rows.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
         out += [f"**{setting}**", "", "| row | episodes | SR | PLW-SR | task SR | GC | PLW-GC | collisions | psi repairs "
                 "| planning ms / step |", "|---|---|---|---|---|---|---|---|---|---|"]
         for name, r in rows.items():
