@@ -8,14 +8,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${STEPS:-750}
-for setting in ${COMPILE_SETTINGS-mo1g p-mo2g}; do
+compile_settings=${COMPILE_SETTINGS-mo1g p-mo2g}  # set but empty: no CompILE runs
+for setting in $compile_settings; do
   film-pip train configs/compile-$setting.yaml model.goal_channel=false \
     train.output_dir=runs/compile-$setting-no-g train.max_steps=$steps train.eval_every=250 train.init_from=null
   film-pip train configs/compile-$setting.yaml model.map_input=vector \
     train.output_dir=runs/compile-$setting-no-o train.max_steps=$steps train.eval_every=250 train.init_from=null
 done
 # the paper's recipe, rejected here: epsilon prediction at lr 2e-4
-[ -z "${COMPILE_SETTINGS-x}" ] || film-pip train configs/compile-mo1g.yaml model.prediction_type=epsilon train.learning_rate=0.0002 \
+[ -z "$compile_settings" ] || film-pip train configs/compile-mo1g.yaml model.prediction_type=epsilon train.learning_rate=0.0002 \
   train.output_dir=runs/compile-mo1g-epsilon train.max_steps=$steps train.eval_every=250
 # ALFRED navigation, PIP - g (Table 1): the shipped alfred-nav config without the goal channel, at a
 # quarter of its steps; it shares the shipped run's cached training states (same world and data sections)
