@@ -148,3 +148,27 @@ def test_training_states_mix_full_and_partial_observability():
     full = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0)), data, progress=False)
     assert all(unknown(partial)) and not any(unknown(full))
     assert (full.path.sum((1, 2)) > 0).all() and np.isclose(full.goal.max((1, 2)), 1.0).all()
+
+
+def test_objects_sit_at_their_5cm_pixel_inside_their_25cm_cell():
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from adapters.film.planner import canvas_request, pool_max
+
+    frame = MapFrame(r0=10, c0=-10)
+    assert frame.sub_cell(0.0, 0.0) == (2, 2)  # a cell's centre
+    assert frame.sub_cell(0.1, -0.1) == (0, 0)  # +x is up the rows, -z is down the columns
+    world = AlfredNavWorld(AlfredNavWorldConfig(observability="full"))
+    traj = next(t for t in iter_trajectories("valid_seen", limit=1) if not isinstance(t, AlfredDataError))
+    task = world.make_task(next(e for e in build_episodes(traj) if not isinstance(e, EpisodeError)))
+    categories = task.scene.object_types()
+    inputs = task.planner_inputs(categories)
+    sem = inputs["sem_map_pred"]
+    for kind, cell in task.scene.objects:
+        block = sem[categories.index(kind), cell[0] * 5:cell[0] * 5 + 5, cell[1] * 5:cell[1] * 5 + 5]
+        sr, sc = task.scene.sub_cells[(kind, cell)]
+        assert block[sr, sc] == 1.0 and 4 <= block.sum() <= 9
+    # pooled to the canvas, every object is in exactly its own cell
+    for k, kind in enumerate(categories):
+        cells = {c for t, c in task.scene.objects if t == kind}
+        assert {tuple(map(int, rc)) for rc in zip(*np.nonzero(pool_max(sem[k]) >= 0.5))} == cells
+    assert canvas_request(inputs, categories, "x").labels.shape == (48, 48)

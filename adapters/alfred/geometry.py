@@ -94,6 +94,14 @@ class MapFrame:
         r, c = self.cell(int(round(x / STEP)), int(round(z / STEP)))
         return int(np.clip(r, 0, self.size - 1)), int(np.clip(c, 0, self.size - 1))
 
+    def sub_cell(self, x: float, z: float, parts: int = 5) -> tuple[int, int]:
+        """Where (x, z) lies inside its cell, as (row, col) of a parts x parts subdivision: FILM's
+        5 cm pixel of a 25 cm cell."""
+        r, c = self.cell_of(x, z)
+        fr = (self.r0 - x / STEP) - r + 0.5  # 0..1 down the rows of the cell
+        fc = (z / STEP - self.c0) - c + 0.5
+        return (int(np.clip(np.floor(fr * parts), 0, parts - 1)), int(np.clip(np.floor(fc * parts), 0, parts - 1)))
+
     def inside(self, cell: tuple[int, int]) -> bool:
         return 0 <= cell[0] < self.size and 0 <= cell[1] < self.size
 

@@ -21,6 +21,8 @@ class SceneMap:
     frame: MapFrame
     free: np.ndarray  # (S, S) bool, in the map frame
     objects: list[tuple[str, tuple[int, int]]] = field(default_factory=list)  # (type, cell)
+    # (type, cell) -> the 5 cm pixel of the cell that holds the object's position (MapFrame.sub_cell)
+    sub_cells: dict[tuple[str, tuple[int, int]], tuple[int, int]] = field(default_factory=dict)
 
     @property
     def size(self) -> int:
@@ -58,12 +60,12 @@ def build_scene(traj: Trajectory, plan: FloorPlan, size: int = 48) -> SceneMap:
         cell = frame.cell(int(ix), int(iz))
         if frame.inside(cell):
             free[cell] = True
-    objects: dict[tuple[str, tuple[int, int]], None] = {}
-    for kind, x, _, z in traj.object_poses:
-        objects[(kind, frame.cell_of(x, z))] = None
-    for oid in _plan_object_ids(traj) + plan.object_ids():
-        objects[(oid.type, frame.cell_of(oid.x, oid.z))] = None
-    return SceneMap(frame, free, list(objects))
+    objects: dict[tuple[str, tuple[int, int]], tuple[int, int]] = {}  # first position of a (type, cell) wins
+    positions = [(kind, x, z) for kind, x, _, z in traj.object_poses]
+    positions += [(oid.type, oid.x, oid.z) for oid in _plan_object_ids(traj) + plan.object_ids()]
+    for kind, x, z in positions:
+        objects.setdefault((kind, frame.cell_of(x, z)), frame.sub_cell(x, z))
+    return SceneMap(frame, free, list(objects), objects)
 
 
 def visible_cells(free: np.ndarray, cell: tuple[int, int], film_o: float, fov_deg: float = 60.0,

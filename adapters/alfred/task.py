@@ -108,21 +108,30 @@ class AlfredNavTask:
         # every one-cell corridor. After FILM's dilation the centres join into solid walls again.
         obstacle_map = np.zeros((self.scene.size * FILM_SCALE,) * 2, np.float32)
         obstacle_map[FILM_SCALE // 2::FILM_SCALE, FILM_SCALE // 2::FILM_SCALE] = obstacles
-        sem = np.zeros((len(categories), *self.observed.shape), np.float32)
-        index = {c: i for i, c in enumerate(categories)}
-        goal = np.zeros(self.observed.shape, np.float32)
-        for kind, cell in self.known_objects():
-            if kind in index:
-                sem[index[kind]][cell] = 1.0
-            if kind == self.episode.target.type:
-                goal[cell] = 1.0
-        r, c = self.cell
         size = self.scene.size * FILM_SCALE
+        sem = np.zeros((len(categories), size, size), np.float32)
+        index = {c: i for i, c in enumerate(categories)}
+        goal = np.zeros((size, size), np.float32)
+        for kind, cell in self.known_objects():
+            footprint = self._footprint(kind, cell)
+            if kind in index:
+                sem[index[kind]][footprint] = 1.0
+            if kind == self.episode.target.type:
+                goal[footprint] = 1.0
+        r, c = self.cell
         half = FILM_SCALE // 2
         return {
             "map_pred": obstacle_map, "exp_pred": up(self.observed),
             "pose_pred": np.array([(c * FILM_SCALE + half) * 0.05, (r * FILM_SCALE + half) * 0.05,
                                    self.scene.frame.film_o(self.pose.rotation), 0, size, 0, size], np.float32),
-            "goal": up(goal), "found_goal": int(goal.any()), "wait": False,
-            "sem_map_pred": np.stack([up(s) for s in sem]) if len(categories) else np.zeros((0, size, size), np.float32),
+            "goal": goal, "found_goal": int(goal.any()), "wait": False, "sem_map_pred": sem,
         }
+
+    def _footprint(self, kind: str, cell: tuple[int, int]) -> tuple[slice, slice]:
+        """An object's pixels on FILM's 5 cm map: 3 x 3 around its position, kept inside its 25 cm
+        cell, so that the canvas (pooled x5) still holds it in exactly that cell while its centre
+        tells which side of the cell it is on."""
+        sr, sc = self.scene.sub_cells.get((kind, cell), (FILM_SCALE // 2, FILM_SCALE // 2))
+        rows = slice(cell[0] * FILM_SCALE + max(sr - 1, 0), cell[0] * FILM_SCALE + min(sr + 2, FILM_SCALE))
+        cols = slice(cell[1] * FILM_SCALE + max(sc - 1, 0), cell[1] * FILM_SCALE + min(sc + 2, FILM_SCALE))
+        return rows, cols

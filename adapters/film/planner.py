@@ -28,6 +28,7 @@ from pydantic import BaseModel
 from adapters.film.conventions import (RESOLUTION_CM, ROTATE_LEFT, STOP, face_then_stop, pose_to_cell,
                                        turn_or_go)
 from adapters.film.fmm_backend import FILMFMM
+from adapters.film.arrival import chosen_instance, fine_centre, frontier_leg, last_leg
 from film_pip.planners.base import Planner, build_planner
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
 
@@ -79,9 +80,8 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
 
 
 class FILMPlanner:
-    max_look_arounds = 1  # full turns at a plan's end that may lead to another plan
-    stop_radius_m = 1.0  # a plan that ends farther than this from the seen goal object is made again
-    max_far_replans = 2
+    max_look_arounds = 8  # full turns at a plan's end that may lead to another plan or a search
+    max_last_legs = 3  # walks from a plan's end to a standing cell of the seen goal object
 
     def __init__(self, backend: Planner | FILMFMM):
         self.backend = backend
@@ -98,11 +98,12 @@ class FILMPlanner:
         self.goal_type: str | None = info.get("goal_type")
         self.route: list[tuple[int, int]] = []
         self.plan_obj: Plan | None = None
+        self.route_end: tuple[int, int] | None = None  # where the current route was meant to end
         self.visited: np.ndarray | None = None
         self.found_before = False
         self.look_turns = 0  # quarter turns looking for the goal object where the plan ended
         self.look_arounds = 0
-        self.far_replans = 0
+        self.last_legs = 0
         self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
         if isinstance(self.backend, FILMFMM):
             self.backend.reset()
@@ -133,7 +134,7 @@ class FILMPlanner:
         found = bool(inputs.get("found_goal"))
         stale = (not self.route and self.plan_obj is None) or (found and not self.found_before) or (
             bool(self.route) and not request.passable[self.route[0]])
-        if not self.route and self.plan_obj is not None and self.plan_obj.goal_cell != canvas_cell:
+        if not self.route and self.route_end is not None and self.route_end != canvas_cell:
             stale = True  # pushed off the route: plan again from here
         self.found_before = found
         if stale:
@@ -146,26 +147,26 @@ class FILMPlanner:
         plan = self.backend.plan(request)
         self.plan_obj = plan
         self.route = list(plan.waypoints[1:])
+        self.route_end = plan.goal_cell
         self.stats["replans"] += 1
         self.stats["denoiser_calls"] += plan.denoiser_calls
         self.stats["repairs"] += plan.repairs
 
     def _arrive(self, request: PlanRequest, inputs: dict, cell: tuple[int, int], heading: float) -> int:
-        """At the plan's goal. With the goal object in sight: face its centre and stop. Without it (the
-        plan went where the object was believed to be): look around, a quarter turn at a time; a
-        full turn that does not find it ends in one more plan from the map it revealed, then Stop."""
+        """At the plan's end. With the goal object in sight: walk the last leg to a standing cell of
+        the object instance the plan went for, face it and stop. Without it (the plan went where the
+        object was believed to be): look around, a quarter turn at a time; a full turn that does
+        not find it ends in one more plan from the map it revealed, then Stop."""
         goal = np.asarray(inputs.get("goal", np.zeros(1))) > 0.5
         if inputs.get("found_goal") and goal.any():
-            gr, gc = np.nonzero(goal)
-            near_m = float(np.hypot(gr - cell[0], gc - cell[1]).min()) * RESOLUTION_CM / 100.0
-            if near_m > self.stop_radius_m and self.far_replans < self.max_far_replans:
-                # FILM stops only near its goal; a plan that ended short of the object is made again
-                # from here, where the model sees the object from closer
-                self.far_replans += 1
-                action = self._replan_and_go(request, cell, heading)
-                if action is not None:
-                    return action
-            return face_then_stop(goal, cell, heading)
+            instance = chosen_instance(pool_max(goal), self.plan_obj, request.agent)
+            if self.last_legs < self.max_last_legs:
+                leg = last_leg(request.passable, request.agent, instance, fine_centre(goal, instance, POOL))
+                if leg:
+                    self.last_legs += 1
+                    self.route, self.route_end = leg, leg[-1]
+                    return self._towards(self.route[0], cell, heading)
+            return face_then_stop(goal & np.kron(instance, np.ones((POOL, POOL), bool)), cell, heading)
         if self.look_turns < 3:
             self.look_turns += 1
             return ROTATE_LEFT
@@ -175,6 +176,11 @@ class FILMPlanner:
             action = self._replan_and_go(request, cell, heading)
             if action is not None:
                 return action
+            if request.observed is not None:
+                leg = frontier_leg(request.passable, request.observed, request.agent)
+                if leg:
+                    self.route, self.route_end = leg, leg[-1]
+                    return self._towards(self.route[0], cell, heading)
         return STOP
 
     def _replan_and_go(self, request: PlanRequest, cell: tuple[int, int], heading: float) -> int | None:
