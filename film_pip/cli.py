@@ -121,6 +121,21 @@ def episodes_alfred(split: str, alfred_root: str | None, limit: int | None) -> N
     click.echo(f"{n} episodes", err=True)
 
 
+@episodes.command("kuka")
+@click.option("--task", type=click.Choice(["stack", "rearrange"]), required=True)
+@click.option("--mode", type=click.Choice(["single", "multi"]), required=True)
+@click.option("--n", "n", type=int, default=100)
+@click.option("--seed", type=int, default=0)
+@click.option("--instructions", type=click.Choice(["simple", "complex"]), default="simple",
+              help="simple: the two trained templates; complex: the held-out paraphrases (CI)")
+def episodes_kuka(task: str, mode: str, n: int, seed: int, instructions: str) -> None:
+    """Kuka block stacking / rearrangement episodes (DESIGN.md 6.2)."""
+    from adapters.kuka.episodes import generate_episode
+
+    for i in range(n):
+        click.echo(generate_episode(task, mode, i, seed, instructions).line())
+
+
 @main.command()
 @click.argument("config")
 @click.argument("overrides", nargs=-1)

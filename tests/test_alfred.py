@@ -120,7 +120,8 @@ def test_pip_trains_on_alfred_states_and_plans_through_the_film_slot(tmp_path):
     from tests.conftest import TINY_MODEL
 
     cfg = load_config(raw={
-        "world": {"type": "alfred_nav"}, "planner": {"type": "film_fmm"}, "text_encoder": {"type": "onehot"},
+        "world": {"type": "alfred_nav", "goal_at": "object"}, "planner": {"type": "film_fmm"},
+        "text_encoder": {"type": "onehot"},
         "model": dict(TINY_MODEL), "data": {"episodes": 6, "seed": 3, "states_per_episode": 2},
         "train": {"output_dir": str(tmp_path / "run"), "max_steps": 2, "batch_size": 4, "warmup_steps": 1}})
     final = train(cfg, progress=False, log=lambda _: None)
@@ -129,7 +130,9 @@ def test_pip_trains_on_alfred_states_and_plans_through_the_film_slot(tmp_path):
     eps = [e for e in build_episodes(traj) if not isinstance(e, EpisodeError)][:2]
     for ep in eps:
         ep.max_steps = 8
-    summary = world.evaluate(PIPPlanner(PIPConfig(checkpoint=str(final), num_inference_steps=2)), eps,
+    planner = PIPPlanner(PIPConfig(checkpoint=str(final), num_inference_steps=2))
+    assert not planner.goal_marks_stand  # read from the checkpoint: the goal channel marks the object
+    summary = world.evaluate(planner, eps,
                              output=tmp_path / "res.jsonl", progress=False, log=lambda _: None)
     lines = [json.loads(l) for l in (tmp_path / "res.jsonl").read_text().splitlines()]
     assert summary["episodes"] == 2 and summary["collisions"] == 0  # psi never moves into a known obstacle
@@ -148,6 +151,21 @@ def test_training_states_mix_full_and_partial_observability():
     full = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0)), data, progress=False)
     assert all(unknown(partial)) and not any(unknown(full))
     assert (full.path.sum((1, 2)) > 0).all() and np.isclose(full.goal.max((1, 2)), 1.0).all()
+
+
+def test_goal_channel_marks_the_stop_cell_or_the_target_object():
+    from adapters.alfred.training import training_set
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from film_pip.config import DataConfig
+
+    data = DataConfig(episodes=4, seed=3, states_per_episode=2)
+    peaks = lambda ds: [np.unravel_index(int(np.argmax(g)), g.shape) for g in ds.goal]  # noqa: E731
+    stand = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0)), data, progress=False)
+    assert all(stand.path[i][p] == 1 for i, p in enumerate(peaks(stand)))  # the end of the expert's path
+    obj = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0, goal_at="object")), data,
+                       progress=False)
+    specials = {stand.vocabulary.index(n) for n in ("free", "obstacle", "unknown")}
+    assert all(int(obj.labels[i][p]) not in specials for i, p in enumerate(peaks(obj)))  # an object's cell
 
 
 def test_objects_sit_at_their_5cm_pixel_inside_their_25cm_cell():

@@ -4,8 +4,9 @@ A state is the agent at a pose of the expert's subgoal, with what it has seen so
 made by the same code path as at planning time (``AlfredNavTask.planner_inputs`` -> FILM's 5 cm maps
 -> ``canvas_request`` pooled x5), so training and planning never disagree about the map. Targets:
 - path: the 25 cm cells the expert still occupies, from this pose to the end of the subgoal;
-- goal: the expert's final cell, where the agent must stand; one-hot once the target object has
-  been seen, a belief blob (``goal_sigma``) before.
+- goal: the expert's final cell, where the agent must stand (``goal_at: stand``), or the target
+  object's own cell (``goal_at: object``, which grounds the instruction in one object instance);
+  one-hot once the target object has been seen, a belief blob (``goal_sigma``) before.
 A share of the episodes (``train_full_fraction``) is drawn fully observed, so the one checkpoint
 also knows maps without unknown cells (the ``full`` setting).
 """
@@ -89,8 +90,9 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
                 for cell in cells[k:]:
                     path[cell] = 1
                 sigma = 0.0 if task.target_found() else c.goal_sigma
+                goal_cell = task.target_cell if c.goal_at == "object" else cells[-1]
                 builder.add(request.labels, request.label_names, instruction_text(ep), path,
-                            gaussian_blob(request.shape, cells[-1], sigma))
+                            gaussian_blob(request.shape, goal_cell, sigma))
             if action != "Stop":
                 task.step(action)
     bar.close()

@@ -34,6 +34,9 @@ class AlfredNavWorldConfig(TypedConfig):
     see_into_m: float = Field(1.0, ge=0, description="partial: furniture is seen into this deep; deeper non-free space occludes")
     map_size: int = Field(48, ge=16, description="canvas cells of 25 cm")
     goal_sigma: float = Field(2.0, ge=0, description="training: goal belief blob width while the target is unseen")
+    goal_at: Literal["stand", "object"] = Field(
+        "stand", description="training: the goal channel marks where the expert stops (stand) or the target "
+                             "object itself (object); saved with the checkpoint, psi reads it")
     train_full_fraction: float = Field(0.25, ge=0, le=1, description="training: share of episodes seen under full "
                                        "observability, so that one checkpoint serves both settings")
     eval_split: Literal["valid_seen", "valid_unseen"] = Field("valid_seen", description="quick_eval's split")

@@ -12,8 +12,10 @@ The backend is any registered planner:
   pooled x5, the semantic channels become cells labelled with their category names, and the next
   waypoint of the plan is turned into FILM's action by FILM's own turn rule. It replans when the
   route runs out, when the next cell turns out blocked, or when the goal is first seen; psi's
-  routes never enter a known obstacle. At the end of a plan it faces the goal object and stops,
-  or, with the object not yet seen, looks around for it first.
+  routes never enter a known obstacle. Where a plan ends (``adapters/film/arrival.py``): with the
+  goal object seen, psi walks the last leg to a cell that sees the instance the plan went for
+  squarely, faces it and stops; with it unseen, the agent looks around, asks for a new plan, and
+  walks to the nearest frontier when that plan stays put.
 """
 
 from __future__ import annotations

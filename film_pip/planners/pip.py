@@ -51,6 +51,7 @@ class PIPPlanner(Planner):
         self.pipeline = pipeline or PIPPipeline.from_pretrained(
             resolve_checkpoint(self.config.checkpoint), device=self.config.device)
         self.generator = torch.Generator().manual_seed(self.config.seed)
+        self.goal_marks_stand = self.pipeline.meta.get("world", {}).get("goal_at", "stand") == "stand"
 
     def reset(self, episode_info=None) -> None:
         self.generator.manual_seed(self.config.seed)
@@ -97,7 +98,10 @@ class PIPPlanner(Planner):
         maps = (raw + 1.0) / 2.0
         path_map = maps[0]
         goal_map = maps[1] if maps.shape[0] > 1 else None
-        psi = trace_grid4(path_map, goal_map, request.passable, request.agent,
+        # a goal channel that marks the goal object (possibly on a counter) grounds the instruction;
+        # the route then ends where the painted path does
+        stand_at = goal_map if self.goal_marks_stand else None
+        psi = trace_grid4(path_map, stand_at, request.passable, request.agent,
                           threshold=self.config.psi_threshold, detour_cost=self.config.psi_detour_cost)
         return Plan(path_map=path_map, goal_map=goal_map, waypoints=psi.waypoints, actions=psi.actions,
                     denoiser_calls=calls, seconds=seconds + time.perf_counter() - started,

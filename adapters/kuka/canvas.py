@@ -1,0 +1,51 @@
+"""The planner's top-down canvas of the Kuka workspace: 24 x 24 cells of 2.5 cm (half a cube).
+
+The canvas is square, 0.60 m on a side, centred on the block workspace (x 0.40-0.70, y -0.30-0.30,
+robot base at the origin): row = x, column = y. Each cell is labelled with the colour of the
+topmost cube over it, or ``free``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from adapters.kuka.episodes import CUBE
+
+SIZE = 24
+CELL_M = 0.025
+X0, Y0 = 0.55 - SIZE * CELL_M / 2, 0.0 - SIZE * CELL_M / 2  # the canvas' corner (row 0, column 0)
+
+Cell = tuple[int, int]
+
+
+def cell_of(x: float, y: float) -> Cell:
+    r = int(np.clip(np.floor((x - X0) / CELL_M), 0, SIZE - 1))
+    c = int(np.clip(np.floor((y - Y0) / CELL_M), 0, SIZE - 1))
+    return r, c
+
+
+def centre_of(cell: Cell) -> tuple[float, float]:
+    return X0 + (cell[0] + 0.5) * CELL_M, Y0 + (cell[1] + 0.5) * CELL_M
+
+
+def level_of(z: float) -> int:
+    """Stack level of a cube whose centre is at height ``z``: 0 on the plane."""
+    return max(0, int(round((z - CUBE / 2) / CUBE)))
+
+
+def top_blocks(blocks: dict[str, tuple[float, float, float]]) -> dict[Cell, str]:
+    """Per cell, the topmost cube whose centre lies over it."""
+    out: dict[Cell, tuple[float, str]] = {}
+    for name, (x, y, z) in blocks.items():
+        cell = cell_of(x, y)
+        if cell not in out or z > out[cell][0]:
+            out[cell] = (z, name)
+    return {c: n for c, (_, n) in out.items()}
+
+
+def block_at(blocks: dict[str, tuple[float, float, float]], cell: Cell, radius_cells: float = 1.5) -> str | None:
+    """The topmost cube within ``radius_cells`` of ``cell``'s centre, nearest first on ties."""
+    cx, cy = centre_of(cell)
+    near = [(round(z, 3), -((x - cx) ** 2 + (y - cy) ** 2), n) for n, (x, y, z) in blocks.items()
+            if ((x - cx) ** 2 + (y - cy) ** 2) ** 0.5 <= radius_cells * CELL_M]
+    return max(near)[2] if near else None

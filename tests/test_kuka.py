@@ -1,0 +1,112 @@
+"""The pybullet Kuka world: episodes and their checks, the metric, the scripted expert, check_env."""
+
+import json
+
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from adapters.kuka.canvas import SIZE, cell_of, centre_of
+from adapters.kuka.env import KukaEnv
+from adapters.kuka.episodes import CUBE, EpisodeError, generate_episode, parse_episode, read_episodes
+from adapters.kuka.metric import holds, satisfied
+from adapters.kuka.psi import MIN_TIP_Z, pick_and_place
+from adapters.kuka.sim import KukaScene
+from adapters.kuka.task import KukaTask, expert_move
+
+LINE = {"format": 1, "id": "stack-000001", "task": "stack", "mode": "multi",
+        "blocks": {"red": [0.55, -0.15], "green": [0.45, 0.1], "blue": [0.6, 0.2], "yellow": [0.5, -0.25]},
+        "constraints": [["green", "red"], ["blue", "green"], ["yellow", "blue"]],
+        "instructions": ["Stack green cube on top of red cube.", "Stack blue cube on top of green cube.",
+                         "Stack yellow cube on top of blue cube."]}
+
+
+def test_design_example_line_parses_and_round_trips():
+    ep = parse_episode(json.dumps(LINE))
+    assert ep.order() == [("green", "red"), ("blue", "green"), ("yellow", "blue")]
+    assert parse_episode(ep.line()).blocks == ep.blocks
+
+
+@pytest.mark.parametrize("change, field_name", [
+    ({"blocks": {**LINE["blocks"], "purple": [0.5, 0.0]}}, "blocks.purple"),
+    ({"blocks": {**LINE["blocks"], "green": [0.56, -0.12]}}, "blocks.green"),  # overlaps red
+    ({"blocks": {**LINE["blocks"], "blue": [0.8, 0.2]}}, "blocks.blue"),  # outside the workspace
+    ({"constraints": [["green", "red"], ["blue", "red"], ["yellow", "blue"]]}, "constraints"),  # two on red
+    ({"constraints": [["green", "red"], ["red", "green"], ["yellow", "blue"]]}, "constraints"),  # a cycle
+    ({"constraints": [["green", "red"], ["blue", "pink"], ["yellow", "blue"]]}, "constraints[1]"),
+    ({"task": "juggle"}, "task"),
+])
+def test_bad_episode_is_one_clear_error_naming_the_field(change, field_name):
+    with pytest.raises(EpisodeError) as err:
+        parse_episode({**LINE, **change}, "eps.jsonl:3")
+    assert err.value.field == field_name and "eps.jsonl:3" in str(err.value)
+
+
+def test_reading_a_file_reports_bad_lines_and_goes_on(tmp_path):
+    f = tmp_path / "eps.jsonl"
+    f.write_text(json.dumps(LINE) + "\n{not json\n" + generate_episode("rearrange", "single", 0, 1).line() + "\n")
+    items = list(read_episodes(f))
+    assert [type(i).__name__ for i in items] == ["KukaEpisode", "EpisodeError", "KukaEpisode"]
+
+
+def test_generated_episodes_are_valid_and_seeded():
+    for task in ("stack", "rearrange"):
+        for mode in ("single", "multi"):
+            a = generate_episode(task, mode, 7, 3)
+            assert parse_episode(a.line()).constraints == a.constraints
+            assert a.line() == generate_episode(task, mode, 7, 3).line()
+    assert len(generate_episode("stack", "multi", 0, 0).constraints) == 3
+    assert len(generate_episode("rearrange", "multi", 0, 0).constraints) == 2
+
+
+def test_metric_on_hand_placed_blocks():
+    base = (0.5, 0.0, CUBE / 2)
+    assert holds((0.5, 0.0, CUBE * 1.5), base)
+    assert holds((0.5 + 0.02, 0.0, CUBE * 1.5), base)  # under half a cube off
+    assert not holds((0.5 + 0.03, 0.0, CUBE * 1.5), base)
+    assert not holds((0.5, 0.0, CUBE * 2.5), base)  # two cubes up: not on it
+    assert not holds((0.5, 0.0, CUBE / 2), base)
+    blocks = {"red": base, "green": (0.5, 0.0, 0.075), "blue": (0.6, 0.1, 0.025)}
+    assert satisfied([("green", "red"), ("blue", "green")], blocks) == 1
+    assert satisfied([("green", "red")], blocks, held="green") == 0
+
+
+def test_canvas_cells_cover_the_workspace():
+    assert cell_of(0.40, -0.30) != cell_of(0.70, 0.30)
+    for x, y in ((0.40, -0.30), (0.70, 0.30), (0.55, 0.0)):
+        r, c = cell_of(x, y)
+        assert 0 <= r < SIZE and 0 <= c < SIZE
+        cx, cy = centre_of((r, c))
+        assert abs(cx - x) <= 0.0125 + 1e-9 and abs(cy - y) <= 0.0125 + 1e-9
+
+
+def test_psi_waypoints_stay_over_the_workspace_and_above_the_plane():
+    for height in range(4):
+        wps = pick_and_place((0.4, -0.3, CUBE / 2), (0.7, 0.3), height)
+        assert [w.name for w in wps] == ["approach", "descend", "grasp", "lift", "carry", "place", "release", "retreat"]
+        for w in wps:
+            x, y, z = w.xyz
+            assert 0.35 <= x <= 0.75 and -0.35 <= y <= 0.35 and z >= MIN_TIP_Z
+        assert wps[5].xyz[2] > (height + 1) * CUBE
+
+
+def test_expert_solves_20_random_episodes():
+    scene = KukaScene()
+    for i in range(20):
+        ep = generate_episode(("stack", "rearrange")[i % 2], ("single", "multi")[(i // 2) % 2], i, 11)
+        task = KukaTask(ep, scene)
+        while not task.done:
+            task.move(*expert_move(task))
+        assert task.satisfied == task.total, task.result_line()
+        assert len(task.moves) == task.total
+    scene.close()
+
+
+def test_check_env_and_a_rendered_frame():
+    env = KukaEnv(render_mode="rgb_array")
+    check_env(env, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    assert obs["blocks"].shape == (4, 3) and np.allclose(obs["blocks"][:, 2], CUBE / 2, atol=2e-3)
+    frame = env.render()
+    assert frame.shape == (240, 320, 3) and frame.std() > 5
+    env.close()
