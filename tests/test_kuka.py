@@ -110,3 +110,39 @@ def test_check_env_and_a_rendered_frame():
     frame = env.render()
     assert frame.shape == (240, 320, 3) and frame.std() > 5
     env.close()
+
+
+def test_recorded_episode_replays_to_the_same_final_block_poses():
+    """Regression: tests/data/make_kuka_replay.py recorded the expert's moves and the poses after each."""
+    from pathlib import Path
+
+    rec = json.loads((Path(__file__).parent / "data" / "kuka_replay" / "stack-multi.json").read_text())
+    task = KukaTask(parse_episode(rec["episode"]), KukaScene())
+    for (pick, place), state in zip(rec["moves"], rec["states"]):
+        task.move(tuple(pick), tuple(place))
+        for name, xyz in task.blocks().items():
+            assert np.allclose(xyz, state[name], atol=1e-3), (name, xyz, state[name])
+    assert task.satisfied == rec["satisfied"] == task.total
+
+
+def test_pip_trains_on_kuka_states_and_plays_through_psi(tmp_path):
+    """A tiny PIP trained two steps on expert states, then played in the physics world."""
+    from adapters.kuka.world import KukaWorld
+    from film_pip.config import load_config
+    from film_pip.planners.pip import PIPConfig, PIPPlanner
+    from film_pip.training import train
+    from tests.conftest import TINY_MODEL
+
+    cfg = load_config(raw={
+        "world": {"type": "kuka"}, "planner": {"type": "pip"}, "text_encoder": {"type": "onehot"},
+        "model": dict(TINY_MODEL), "data": {"episodes": 8, "seed": 3},
+        "train": {"output_dir": str(tmp_path / "run"), "max_steps": 2, "batch_size": 4, "warmup_steps": 1}})
+    final = train(cfg, progress=False, log=lambda _: None)
+    world = KukaWorld()
+    eps = [generate_episode("rearrange", "single", i, 5) for i in range(2)]
+    summary = world.evaluate(PIPPlanner(PIPConfig(checkpoint=str(final), num_inference_steps=2)), eps,
+                             output=tmp_path / "res.jsonl", progress=False, log=lambda _: None)
+    lines = [json.loads(line) for line in (tmp_path / "res.jsonl").read_text().splitlines()]
+    assert summary["episodes"] == 2 and [set(r) for r in lines] == [{"id", "final_blocks", "satisfied", "total"}] * 2
+    assert all(len(r["final_blocks"]["red"]) == 3 and r["total"] == 2 for r in lines)
+    assert summary["planning_seconds_per_episode"] > 0 and summary["physics_seconds_per_episode"] > 0

@@ -49,3 +49,30 @@ def block_at(blocks: dict[str, tuple[float, float, float]], cell: Cell, radius_c
     near = [(round(z, 3), -((x - cx) ** 2 + (y - cy) ** 2), n) for n, (x, y, z) in blocks.items()
             if ((x - cx) ** 2 + (y - cy) ** 2) ** 0.5 <= radius_cells * CELL_M]
     return max(near)[2] if near else None
+
+
+FREE = "free"
+
+
+def label_name(colour: str) -> str:
+    return f"{colour} cube"
+
+
+def footprint(x: float, y: float) -> list[Cell]:
+    """The canvas cells whose centres lie under a cube centred at (x, y): 2 x 2 for a 5 cm cube."""
+    half = CUBE / 2
+    r0, c0 = cell_of(x - half, y - half)
+    r1, c1 = cell_of(x + half, y + half)
+    return [(r, c) for r in range(r0, r1 + 1) for c in range(c0, c1 + 1)
+            if abs(centre_of((r, c))[0] - x) < half and abs(centre_of((r, c))[1] - y) < half]
+
+
+def label_canvas(blocks: dict[str, tuple[float, float, float]]) -> tuple[np.ndarray, list[str]]:
+    """(24, 24) label ids and their names: each cell shows the topmost cube over it, else free."""
+    names = [FREE] + [label_name(c) for c in sorted(blocks)]
+    ids = {n: i for i, n in enumerate(names)}
+    labels = np.zeros((SIZE, SIZE), np.int64)
+    for colour, (x, y, _z) in sorted(blocks.items(), key=lambda kv: kv[1][2]):  # low to high: top wins
+        for cell in footprint(x, y):
+            labels[cell] = ids[label_name(colour)]
+    return labels, names

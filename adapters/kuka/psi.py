@@ -7,8 +7,12 @@ of a cube resting on the plane.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from adapters.kuka.canvas import cell_of, footprint
 from adapters.kuka.episodes import CUBE, X_RANGE, Y_RANGE
 from adapters.kuka.sim import GRIP_GAP, KukaScene
 
@@ -57,3 +61,32 @@ def execute(scene: KukaScene, block: str, waypoints: list[Waypoint]) -> None:
             scene.release()
         else:
             scene.move_ee(w.xyz)
+
+
+def top_cubes(blocks: dict[str, tuple[float, float, float]]) -> list[str]:
+    """Cubes with nothing on them: the only ones a pick can take."""
+    return [n for n, (x, y, z) in blocks.items()
+            if not any(m != n and abs(z2 - z - CUBE) < CUBE / 2 and math.hypot(x2 - x, y2 - y) < CUBE / 2
+                       for m, (x2, y2, z2) in blocks.items())]
+
+
+def read_plan(path_map: np.ndarray, goal_map: np.ndarray | None,
+              blocks: dict[str, tuple[float, float, float]]) -> tuple[str, tuple[int, int]]:
+    """(cube to pick, canvas cell to place it on) from a painted plan. The place is the top cube
+    under the most goal paint (its cell), or, where no cube is painted, the painted free cell (the
+    cube goes on the plane there). The pick is the other top cube under the most path paint."""
+    tops = top_cubes(blocks)
+    target = goal_map if goal_map is not None else path_map
+    score = lambda m, n: float(np.mean([m[c] for c in footprint(*blocks[n][:2])]))  # noqa: E731
+    ranked = sorted(tops, key=lambda n: score(target, n), reverse=True)
+    if goal_map is None:  # without a goal channel: the two most painted cubes, the more painted picked
+        ranked = ranked[1:] + ranked[:1]
+    place = ranked[0] if len(ranked) > 1 and score(target, ranked[0]) >= 0.25 else None
+    pick = max((n for n in tops if n != place), key=lambda n: score(path_map, n))
+    if place is not None:
+        return pick, cell_of(*blocks[place][:2])
+    free = target.copy()
+    for n in blocks:
+        for c in footprint(*blocks[n][:2]):
+            free[c] = -np.inf
+    return pick, tuple(int(v) for v in np.unravel_index(int(np.argmax(free)), free.shape))

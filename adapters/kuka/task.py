@@ -51,12 +51,15 @@ class KukaTask:
     def done(self) -> bool:
         return self.satisfied == self.total or len(self.moves) >= self.max_moves
 
-    def visible_instructions(self) -> list[str]:
+    def visible_constraints(self) -> list[tuple[str, str]]:
+        """multi: every constraint; single: the next one in build order that does not hold yet."""
         if self.episode.mode == "multi":
-            return list(self.episode.instructions)
+            return list(self.episode.constraints)
         k = next((i for i, (t, b) in enumerate(self.build_order) if not self._holds(t, b)), len(self.build_order) - 1)
-        constraint = self.build_order[k]
-        return [self.episode.instructions[self.episode.constraints.index(constraint)]]
+        return [self.build_order[k]]
+
+    def visible_instructions(self) -> list[str]:
+        return [self.episode.instructions[self.episode.constraints.index(c)] for c in self.visible_constraints()]
 
     def _holds(self, top: str, bottom: str) -> bool:
         return satisfied([(top, bottom)], self.blocks()) == 1

@@ -1,0 +1,150 @@
+"""The Kuka world (DESIGN.md 6.2) as a film-pip world: episodes, play with physics, and scoring.
+
+A planner paints one plan per pick-and-place on the 24 x 24 canvas of the current scene, from the
+sentences it may see; psi reads the cube to pick and the cube to place it on from the paint and
+plays the move in pybullet; the next plan starts from the scene that resulted (on the fly).
+``planner.type=expert`` plays the scripted IK expert instead (the upper bound).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+from tqdm.auto import tqdm
+
+from adapters.kuka.canvas import SIZE, cell_of, label_canvas
+from adapters.kuka.episodes import EpisodeError, KukaEpisode, generate_episode, read_episodes
+from adapters.kuka.instructions import planner_text
+from adapters.kuka.psi import read_plan
+from adapters.kuka.sim import KukaScene
+from adapters.kuka.task import KukaTask, expert_move
+from film_pip.config import TypedConfig
+from film_pip.types import PlanRequest
+
+
+class KukaWorldConfig(TypedConfig):
+    type: Literal["kuka"] = "kuka"
+    task: Literal["stack", "rearrange"] = Field("stack", description="quick_eval's task")
+    mode: Literal["single", "multi"] = Field("multi", description="quick_eval's mode")
+    instructions: Literal["language", "onehot"] = Field(
+        "language", description="what the planner reads: the sentences, or one-hot constraint tokens")
+    train_tasks: list[Literal["stack", "rearrange"]] = Field(["stack", "rearrange"],
+                                                             description="training: tasks drawn in turn")
+
+
+class KukaWorld:
+    config_class = KukaWorldConfig
+    name = "kuka"
+
+    def __init__(self, config: KukaWorldConfig | None = None):
+        self.config = config or KukaWorldConfig()
+        self._scene: KukaScene | None = None
+
+    @property
+    def scene(self) -> KukaScene:
+        if self._scene is None:
+            self._scene = KukaScene()
+        return self._scene
+
+    def read(self, path: str | Path):
+        return read_episodes(path)
+
+    def training_set(self, data, log=print):
+        from adapters.kuka.training import training_set
+        return training_set(self, data, log)
+
+    def request(self, task: KukaTask) -> PlanRequest:
+        labels, names = label_canvas(task.blocks())
+        text = planner_text(task.visible_instructions(), task.visible_constraints(), self.config.instructions)
+        return PlanRequest(labels=labels, label_names=names, passable=np.ones((SIZE, SIZE), bool), agent=(0, 0),
+                           instruction=text)
+
+    def play(self, planner, episode: KukaEpisode) -> tuple[KukaTask, dict]:
+        task = KukaTask(episode, self.scene)
+        stats = {"plans": 0, "denoiser_calls": 0, "planning_seconds": 0.0}
+        if hasattr(planner, "reset"):
+            planner.reset({"instruction": " ".join(episode.instructions)})
+        while not task.done:
+            if getattr(planner, "replays_expert", False):
+                pick, place = expert_move(task)
+            else:
+                started = time.perf_counter()
+                plan = planner.plan(self.request(task))
+                blocks = task.blocks()
+                top, place = read_plan(plan.path_map, plan.goal_map, blocks)
+                pick = cell_of(*blocks[top][:2])
+                stats["plans"] += 1
+                stats["denoiser_calls"] += plan.denoiser_calls
+                stats["planning_seconds"] += time.perf_counter() - started
+            task.move(pick, place)
+        return task, stats
+
+    def quick_eval(self, planner, n: int, seed: int, otf=None) -> dict:
+        """Satisfied share on n fresh episodes of the configured task and mode, for learning curves."""
+        import tempfile
+
+        eps = [generate_episode(self.config.task, self.config.mode, i, 10_000 + seed) for i in range(n)]
+        with tempfile.TemporaryDirectory() as tmp:
+            s = self.evaluate(planner, eps, output=Path(tmp) / "r.jsonl", progress=False, log=lambda _: None)
+        return {"satisfied": round(s["satisfied_pct"], 2)}
+
+    def evaluate(self, planner, items: Iterable[KukaEpisode | EpisodeError], otf=None, *, output: str | Path,
+                 progress: bool = True, log=None, **_: object) -> dict:
+        """Play every episode, append one result line each (resumable), return and write the summary."""
+        log = log or (lambda m: print(m, file=sys.stderr))
+        out = Path(output)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        side = out.with_suffix(".metrics.jsonl")
+        done = {json.loads(line)["id"] for line in out.read_text().splitlines() if line.strip()} if out.is_file() else set()
+        if done:
+            log(f"resuming: {len(done)} episodes already in {out}")
+        episodes, invalid = [], 0
+        for item in items:
+            if isinstance(item, EpisodeError):
+                invalid += 1
+                log(f"skipped: {item}")
+            elif item.id not in done:
+                episodes.append(item)
+        with open(out, "a") as res_f, open(side, "a") as side_f:
+            for ep in tqdm(episodes, desc="episodes", disable=not progress, dynamic_ncols=True):
+                physics_before = self.scene.stats.physics_seconds
+                started = time.perf_counter()
+                task, stats = self.play(planner, ep)
+                res_f.write(json.dumps(task.result_line()) + "\n")
+                res_f.flush()
+                side_f.write(json.dumps({
+                    "id": ep.id, "task": ep.task, "mode": ep.mode, "moves": len(task.moves),
+                    "wall_seconds": round(time.perf_counter() - started, 4),
+                    "physics_seconds": round(self.scene.stats.physics_seconds - physics_before, 4),
+                    **{k: round(v, 4) if isinstance(v, float) else v for k, v in stats.items()}}) + "\n")
+                side_f.flush()
+        summary = summarize(out, side)
+        summary["invalid_lines"] = invalid
+        out.with_suffix(".summary.json").write_text(json.dumps(summary, indent=2))
+        return summary
+
+
+def summarize(results: Path, metrics: Path) -> dict:
+    """Satisfied / specified constraints over all episodes (Table 3's figure), and the time split."""
+    res = [json.loads(line) for line in results.read_text().splitlines() if line.strip()]
+    side = [json.loads(line) for line in metrics.read_text().splitlines() if line.strip()] if metrics.is_file() else []
+    if not res:
+        return {"episodes": 0}
+    total = sum(r["total"] for r in res)
+    mean = lambda key: float(np.mean([m.get(key, 0.0) for m in side])) if side else 0.0  # noqa: E731
+    return {
+        "episodes": len(res),
+        "satisfied_pct": 100.0 * sum(r["satisfied"] for r in res) / max(total, 1),
+        "episodes_all_satisfied_pct": 100.0 * sum(r["satisfied"] == r["total"] for r in res) / len(res),
+        "wall_seconds_per_episode": mean("wall_seconds"),
+        "physics_seconds_per_episode": mean("physics_seconds"),
+        "planning_seconds_per_episode": mean("planning_seconds"),
+        "denoiser_calls_per_episode": mean("denoiser_calls"),
+    }

@@ -1,0 +1,38 @@
+# Kuka block stacking (DESIGN.md 6.2, paper Table 3) with PIP on one-hot constraints.
+# Evaluate: film-pip eval configs/kuka-stack-onehot.yaml --episodes E.jsonl --output R.jsonl
+# Train the shipped kuka-onehot checkpoint (both tasks, both modes): film-pip train configs/kuka-stack-onehot.yaml
+world:
+  type: kuka
+  task: stack
+  mode: multi
+  instructions: onehot
+planner:
+  type: pip
+  checkpoint: builtin:kuka-onehot
+  num_inference_steps: 5
+  scheduler: ddim
+text_encoder:
+  type: onehot
+  vocabulary: [free, red cube, green cube, blue cube, yellow cube, redongreen, redonblue, redonyellow, greenonred, greenonblue, greenonyellow, blueonred, blueongreen, blueonyellow, yellowonred, yellowongreen, yellowonblue]
+model:
+  block_out_channels: [32, 64, 64]
+  # attention only at 12 x 12 and 6 x 6 (5 cm and 10 cm cells): a cube is 2 x 2 cells
+  down_block_types: [DownBlock2D, CrossAttnDownBlock2D, CrossAttnDownBlock2D]
+  up_block_types: [CrossAttnUpBlock2D, CrossAttnUpBlock2D, UpBlock2D]
+  layers_per_block: 1
+  canvas_channels: 16
+  prediction_type: sample
+data:
+  episodes: 6000
+  seed: 1
+train:
+  output_dir: runs/kuka-onehot
+  max_steps: 1200
+  batch_size: 32
+  learning_rate: 0.001
+  warmup_steps: 100
+  ema_decay: 0.995
+  positive_weight: 4.0
+  checkpoint_every: 100
+  eval_every: 400
+  eval_episodes: 32
