@@ -23,6 +23,9 @@ PAPER_T1 = {  # Table 1 of the paper (full ALFRED tasks, so not the same measure
     "FILM": {"seen": (25.4, 10.3, 38.8, 14.8), "unseen": (20.4, 8.1, 32.7, 12.2)},
     "FILM + PIP": {"seen": (31.2, 15.3, 42.0, 17.8), "unseen": (26.1, 10.0, 39.7, 12.5)},
 }
+METRIC_NAMES = {"executed_sr": "executed SR", "path_f1": "path F1", "sr": "SR", "plw_sr": "PLW-SR",
+                "satisfied": "satisfied %"}
+TRAIN_CONFIG = {"alfred-nav": "alfred-nav-pip", "kuka-si": "kuka-stack", "kuka-onehot": "kuka-stack-onehot"}
 PAPER_NAME = {"PIP": "Ours", "PIP - o": "Ours - o", "PIP - g": "Ours - g"}
 
 
@@ -62,12 +65,12 @@ def learning_curves() -> list[str]:
         (logs / f"{run.parent.name}.jsonl").write_text(run.read_text())
     for log in sorted(logs.glob("*.jsonl")):
         evals = [json.loads(l)["eval"] for l in log.read_text().splitlines() if '"eval"' in l]
-        evals = [e for e in evals if "executed_sr" in e]  # CompILE curves; other worlds log other metrics
         if not evals:
             continue
-        out += ["", f"**{log.stem}**", "",
-                "| step | wall (min) | executed SR | path F1 |", "|---|---|---|---|"]
-        out += [f"| {e['step']} | {e['wall_seconds'] / 60:.1f} | {e['executed_sr']:.1f} | {e['path_f1']:.1f} |"
+        keys = [k for k in evals[-1] if k not in ("step", "wall_seconds")]  # each world logs its own metrics
+        out += ["", f"**{log.stem}**", "", "| step | wall (min) | " + " | ".join(METRIC_NAMES.get(k, k) for k in keys) + " |",
+                "|---|---|" + "---|" * len(keys)]
+        out += [f"| {e['step']} | {e['wall_seconds'] / 60:.1f} | " + " | ".join(_fmt(e.get(k), 1) for k in keys) + " |"
                 for e in evals]
     return out
 
@@ -108,6 +111,31 @@ def alfred_table() -> list[str]:
     return out
 
 
+def kuka_table() -> list[str]:
+    t3 = _load("table3-kuka")
+    if not t3:
+        return []
+    columns = ["single stack", "single rearrange", "multi stack", "multi rearrange"]
+    out = [f"## Table 3 analog: Kuka block stacking and rearrangement in pybullet ({t3['episodes_per_cell']} "
+           f"episodes per cell, seed {t3['seed']})", "",
+           "Commands: " + ", ".join(f"`{c}`" for c in t3["commands"]) + f" · machine: {t3['machine']} · {t3['date']}", "",
+           "Satisfied / specified constraints (%), as in Diffuser, Decision Diffuser and the paper. Wall time per "
+           "episode is split into physics (pybullet steps) and planning (denoising and psi).", "",
+           "| row | " + " | ".join(columns) + " | s / episode (physics + planning), multi stack |",
+           "|---|" + "---|" * (len(columns) + 1)]
+    for row, cells in t3["cells"].items():
+        ms = cells.get("multi stack", {})
+        timing = (f"{ms['wall_seconds_per_episode']:.2f} ({ms['physics_seconds_per_episode']:.2f} + "
+                  f"{ms['planning_seconds_per_episode']:.2f})") if ms else "–"
+        out.append(f"| {row} | " + " | ".join(_fmt(cells.get(c, {}).get("satisfied_pct")) for c in columns) +
+                   f" | {timing} |")
+    for row, vals in t3.get("paper", {}).items():
+        out.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " | |")
+    out += ["", "<details><summary>per-cell commands</summary>", ""]
+    out += [f"- {row}, {c}: `{r['command']}`" for row, cells in t3["cells"].items() for c, r in cells.items()]
+    return out + ["", "</details>", ""]
+
+
 def training_times() -> list[str]:
     out = ["## Training wall time of the shipped checkpoints", "",
            "From each checkpoint's `planner_config.json` (`training`), written by `film-pip train`. Both ran on "
@@ -117,7 +145,7 @@ def training_times() -> list[str]:
     for cfg in sorted((ROOT / "film_pip" / "checkpoints").glob("*/planner_config.json")):
         t = json.loads(cfg.read_text()).get("training", {})
         size = sum(p.stat().st_size for p in cfg.parent.rglob("*") if p.is_file()) / 1e6
-        out.append(f"| {cfg.parent.name} | `film-pip train configs/{cfg.parent.name}.yaml` | "
+        out.append(f"| {cfg.parent.name} | `film-pip train configs/{TRAIN_CONFIG.get(cfg.parent.name, cfg.parent.name)}.yaml` | "
                    f"{t.get('init_from') or 'scratch'} | {t.get('steps')} | "
                    f"{t.get('states')} | {t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")
     return out + [""]
@@ -166,12 +194,14 @@ def main() -> None:
                          f"{_fmt(r.get('plans_per_s_batch64'), 1)} |")
         lines.append("")
     lines += alfred_table()
+    lines += kuka_table()
     lines += training_times()
     curves = learning_curves()
     if curves:
         lines += ["## Learning curves", "",
-                  "Executed SR of the EMA weights on 128 fresh held-out episodes (5 DDIM steps), logged during "
-                  "`film-pip train`; wall time on this CPU."] + curves + [""]
+                  "Held-out figures of the EMA weights (5 DDIM steps), logged during `film-pip train` every "
+                  "`train.eval_every` steps on `train.eval_episodes` fresh episodes (CompILE: executed SR and path "
+                  "F1; ALFRED: SR on valid_seen; Kuka: satisfied constraints, multi stack); wall time on this CPU."] + curves + [""]
     (ROOT / "benchmarks" / "RESULTS.md").write_text("\n".join(lines).rstrip() + "\n")
     print("wrote benchmarks/RESULTS.md")
 

@@ -1,0 +1,109 @@
+"""Kuka block stacking and rearrangement in pybullet: the Table 3 analog.
+
+    python benchmarks/kuka_bench.py table3 --n 100               # every row, every column
+    python benchmarks/kuka_bench.py table3 --n 100 --rows expert  # one row
+
+Columns: single stack, single rearrange, multi stack, multi rearrange (DESIGN.md 6.2). Episodes
+are written once per column and seed (``benchmarks/episodes/kuka-*.jsonl``); the CI row uses the
+held-out paraphrases of the same episodes. Each cell's results are appended per episode (a killed
+run resumes) and the figures go to ``benchmarks/results/table3-kuka.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from adapters.kuka.episodes import generate_episode  # noqa: E402
+from adapters.kuka.world import KukaWorld  # noqa: E402
+from compile_bench import RESULTS, machine  # noqa: E402
+from film_pip.config import load_config  # noqa: E402
+from film_pip.planners import build_planner  # noqa: E402
+
+EPISODES = ROOT / "benchmarks" / "episodes"
+COLUMNS = [("single", "stack"), ("single", "rearrange"), ("multi", "stack"), ("multi", "rearrange")]
+ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
+    "PIP w/ one-hot": ("configs/kuka-{task}-onehot.yaml", [], "simple"),
+    "PIP w/ SI": ("configs/kuka-{task}.yaml", [], "simple"),
+    "PIP w/ CI": ("configs/kuka-{task}.yaml", [], "complex"),
+    "expert": ("configs/kuka-{task}.yaml", ["planner.type=expert"], "simple"),
+}
+PAPER = {  # Table 3 of the paper: single stack, single rearrange, multi stack, multi rearrange
+    "Diffuser (paper)": (58.7, 57.0, 45.6, 58.9),
+    "Decision Diffuser (paper)": (60.2, 67.0, 58.0, 65.5),
+    "PIP w/ SI (paper)": (99.5, 99.8, 98.38, 98.85),
+    "PIP w/ CI (paper)": (98.7, 97.8, 97.33, 78.55),
+}
+
+
+def episode_file(task: str, mode: str, instructions: str, n: int, seed: int) -> Path:
+    path = EPISODES / f"kuka-{task}-{mode}-{instructions}-n{n}-seed{seed}.jsonl"
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("".join(generate_episode(task, mode, i, seed, instructions).line() + "\n" for i in range(n)))
+    return path
+
+
+def table3(args) -> None:
+    name = RESULTS / "table3-kuka.json"
+    data = json.loads(name.read_text()) if name.is_file() else {}
+    cells = data.get("cells", {})
+    for row, (config_t, overrides, instructions) in ROWS.items():
+        if args.rows and row not in args.rows:
+            continue
+        for mode, task in COLUMNS:
+            config = config_t.format(task=task)
+            cfg = load_config(ROOT / config, overrides + [f"world.mode={mode}"])
+            try:
+                planner = build_planner(cfg.planner)
+            except FileNotFoundError as err:
+                print(f"skipping {row}: {err}")
+                break
+            eps = episode_file(task, mode, instructions, args.n, args.seed)
+            tag = f"kuka-{mode}-{task}-n{args.n}-" + row.lower().replace(" w/ ", "-").replace(" ", "")
+            out = RESULTS / "runs" / f"{tag}.jsonl"
+            if args.fresh:
+                for suffix in (".jsonl", ".metrics.jsonl", ".summary.json"):
+                    out.with_name(tag + suffix).unlink(missing_ok=True)
+            started = time.perf_counter()
+            summary = KukaWorld(cfg.world).evaluate(planner, KukaWorld(cfg.world).read(eps), output=out)
+            summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+            summary["command"] = (f"film-pip eval {config} {' '.join(overrides + [f'world.mode={mode}'])} "
+                                  f"--episodes {eps.relative_to(ROOT)} --output {tag}.jsonl")
+            print(row, mode, task, json.dumps({k: round(v, 2) for k, v in summary.items() if isinstance(v, float)}))
+            cells.setdefault(row, {})[f"{mode} {task}"] = summary
+            data = json.loads(name.read_text()) if name.is_file() else {}  # other runs may have written
+            data.setdefault("cells", {}).setdefault(row, {})[f"{mode} {task}"] = summary
+            commands = data.get("commands", [])
+            command = "python benchmarks/kuka_bench.py " + " ".join(sys.argv[1:])
+            data.update({"machine": machine(), "date": time.strftime("%Y-%m-%d"), "episodes_per_cell": args.n,
+                         "seed": args.seed, "commands": commands + [command] * (command not in commands),
+                         "paper": PAPER})
+            RESULTS.mkdir(parents=True, exist_ok=True)
+            name.write_text(json.dumps(data, indent=2))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("table3")
+    s.add_argument("--n", type=int, default=100, help="episodes per cell")
+    s.add_argument("--seed", type=int, default=500)
+    s.add_argument("--rows", nargs="*", default=None)
+    s.add_argument("--fresh", action="store_true", help="discard a cell's earlier results instead of resuming")
+    args = parser.parse_args()
+    import torch
+
+    torch.set_num_threads(1)
+    {"table3": table3}[args.cmd](args)
+
+
+if __name__ == "__main__":
+    main()
