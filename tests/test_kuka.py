@@ -146,3 +146,13 @@ def test_pip_trains_on_kuka_states_and_plays_through_psi(tmp_path):
     assert summary["episodes"] == 2 and [set(r) for r in lines] == [{"id", "final_blocks", "satisfied", "total"}] * 2
     assert all(len(r["final_blocks"]["red"]) == 3 and r["total"] == 2 for r in lines)
     assert summary["planning_seconds_per_episode"] > 0 and summary["physics_seconds_per_episode"] > 0
+
+
+def test_episode_gif_films_the_expert(tmp_path):
+    from adapters.alfred.expert import ExpertReplay
+    from adapters.kuka.render import episode_gif
+    from adapters.kuka.world import KukaWorld
+
+    out, result = episode_gif(KukaWorld(), ExpertReplay(), generate_episode("rearrange", "single", 0, 2),
+                              tmp_path / "ep.gif", frame_every=240)
+    assert out.stat().st_size > 10_000 and result["satisfied"] == result["total"] == 2

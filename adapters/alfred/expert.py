@@ -1,4 +1,5 @@
-"""``planner.type=expert`` in the ALFRED world: replay the episode's expert actions, then Stop."""
+"""``planner.type=expert``: the world plays its own expert (ALFRED: the episode's expert actions, then
+Stop; Kuka: the scripted IK pick-and-place)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ class ExpertConfig(TypedConfig):
 
 
 class ExpertReplay:
-    """The upper bound of the ALFRED navigation table; only the ALFRED world can play it."""
+    """The upper bound row; a world that has an expert (ALFRED, Kuka) plays it when it sees
+    ``replays_expert``."""
 
     config_class = ExpertConfig
     replays_expert = True

@@ -48,6 +48,8 @@ class KukaScene:
         self.grasp: int | None = None
         self.held: str | None = None
         self.stats = SimStats()
+        self.frames: list[np.ndarray] | None = None  # set to a list to film every ``frame_every`` steps
+        self.frame_every = 60
 
     def close(self) -> None:
         if p.isConnected(self.client):
@@ -100,6 +102,8 @@ class KukaScene:
             p.stepSimulation(physicsClientId=self.client)
         self.stats.physics_steps += n
         self.stats.physics_seconds += time.perf_counter() - started
+        if self.frames is not None and self.stats.physics_steps % self.frame_every < n:
+            self.frames.append(self.render())
 
     def settle(self, max_steps: int = 480, tol: float = 1e-3) -> None:
         """Step until every free cube is at rest (or ``max_steps``)."""
