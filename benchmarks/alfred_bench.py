@@ -5,7 +5,7 @@
     python benchmarks/alfred_bench.py timing --episodes 60                # planning ms / step, PIP vs FMM
 
 Episodes are whole trajectories (all their navigation subgoals and annotations), so task SR and GC are
-meaningful on a sample. Figures go to ``benchmarks/results/table1-alfred.json``; planning ms per step of
+meaningful on a sample. Figures go to ``benchmarks/results/table1-alfred-t<N>.json``; planning ms per step of
 every backend is measured in the same run.
 """
 
@@ -90,8 +90,8 @@ def table1(args) -> None:
 
 
 def save_row(args, setting: str, row: str, result: dict) -> None:
-    """Merge one row into table1-alfred.json at once (re-read first: other runs may write it too)."""
-    name = RESULTS / "table1-alfred.json"
+    """Merge one row into table1-alfred-t<N>.json at once (re-read first: other runs may write it too)."""
+    name = RESULTS / f"table1-alfred-t{args.trajectories or 'all'}.json"  # one file per sample size
     RESULTS.mkdir(parents=True, exist_ok=True)
     data = json.loads(name.read_text()) if name.is_file() else {}
     settings = data.get("settings", {})

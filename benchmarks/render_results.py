@@ -76,28 +76,32 @@ def learning_curves() -> list[str]:
 
 
 def alfred_table() -> list[str]:
-    t1 = _load("table1-alfred")
-    if not t1:
-        return []
-    out = [f"## Table 1 analog: ALFRED navigation at map level ({t1['trajectories_per_split']} trajectories per split, "
-           f"seed {t1['seed']})", "", f"Commands: {', '.join(f'`{c}`' for c in t1.get('commands', [t1.get('command')]))} · machine: {t1['machine']} · {t1['date']}", "",
-           "Per navigation subgoal: SR, PLW-SR; per trajectory-annotation (all its navigation subgoals): task SR, GC, "
-           "PLW-GC. The paper's Table 1 scores whole ALFRED tasks (navigation and interaction), so it is quoted, "
-           "not compared cell by cell (SR / PLWSR / GC / PLWGC): "
-           + "; ".join(f"{m} seen {' / '.join(map(str, v['seen']))}, unseen {' / '.join(map(str, v['unseen']))}"
-                       for m, v in PAPER_T1.items()) + ".", ""]
+    out = []
     order = ["FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP - g", "expert"]
-    out += ["The rows ran two at a time on the 2 cores, so their planning ms / step are only indicative; the "
-            "timing table below compares the backends fairly.", ""]
-    for setting, rows in t1["settings"].items():
-        rows = dict(sorted(rows.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
-        out += [f"**{setting}**", "", "| row | episodes | SR | PLW-SR | task SR | GC | PLW-GC | collisions | psi repairs "
-                "| planning ms / step |", "|---|---|---|---|---|---|---|---|---|---|"]
-        for name, r in rows.items():
-            out.append(f"| {name} | {r['episodes']} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | {_fmt(r['task_sr'], 1)} | "
-                       f"{_fmt(r['gc'], 1)} | {_fmt(r['plw_gc'], 1)} | {r['collisions']} | {r['psi_repairs']} | "
-                       f"{_fmt(r['planning_ms_per_step'], 2)} |")
-        out += commands(rows) + [""]
+    files = sorted(RESULTS.glob("table1-alfred-t*.json"), key=lambda p: int(p.stem.rsplit("-t", 1)[1])
+                   if p.stem.rsplit("-t", 1)[1].isdigit() else 10**9)
+    for path in files:
+        t1 = json.loads(path.read_text())
+        out += [f"## Table 1 analog: ALFRED navigation at map level ({t1['trajectories_per_split']} trajectories per "
+                f"split, seed {t1['seed']})", "",
+                f"Commands: {', '.join(f'`{c}`' for c in t1.get('commands', [t1.get('command')]))} · machine: "
+                f"{t1['machine']} · {t1['date']}", "",
+                "Per navigation subgoal: SR, PLW-SR; per trajectory-annotation (all its navigation subgoals): task SR, "
+                "GC, PLW-GC. The paper's Table 1 scores whole ALFRED tasks (navigation and interaction), so it is "
+                "quoted, not compared cell by cell (SR / PLWSR / GC / PLWGC): "
+                + "; ".join(f"{m} seen {' / '.join(map(str, v['seen']))}, unseen {' / '.join(map(str, v['unseen']))}"
+                            for m, v in PAPER_T1.items()) + ".", "",
+                "The rows ran two at a time on the 2 cores, so their planning ms / step are only indicative; the "
+                "timing table below compares the backends fairly.", ""]
+        for setting, rows in t1["settings"].items():
+            rows = dict(sorted(rows.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
+            out += [f"**{setting}**", "", "| row | episodes | SR | PLW-SR | task SR | GC | PLW-GC | collisions | "
+                    "psi repairs | planning ms / step |", "|---|---|---|---|---|---|---|---|---|---|"]
+            for name, r in rows.items():
+                out.append(f"| {name} | {r['episodes']} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | "
+                           f"{_fmt(r['task_sr'], 1)} | {_fmt(r['gc'], 1)} | {_fmt(r['plw_gc'], 1)} | {r['collisions']} | "
+                           f"{r['psi_repairs']} | {_fmt(r['planning_ms_per_step'], 2)} |")
+            out += commands(rows) + [""]
     tm = _load("alfred-timing")
     if tm:
         first = next(iter(tm["rows"]))

@@ -5,6 +5,9 @@ world:
   alfred_root: null  # ../shared/alfred beside the checkout
   observability: partial
   goal_sigma: 2.0
+  # the goal channel marks the target object, so it grounds the instruction in one instance; where
+  # to stand is the painted path's end (measured against marking the expert's stop cell: see RESULTS)
+  goal_at: object
   eval_split: valid_seen
 planner:
   type: pip
@@ -14,7 +17,7 @@ planner:
 text_encoder:
   type: minilm
 model:
-  block_out_channels: [32, 64, 128]
+  block_out_channels: [32, 64, 96]
   # attention only at 12 x 12 (1 m cells): success is within 1.5 m, so grounding at that
   # resolution suffices, and a 2-core step drops from 2.4 s to 1.4 s (batch 32)
   down_block_types: [DownBlock2D, DownBlock2D, CrossAttnDownBlock2D]

@@ -27,12 +27,12 @@ data:
   seed: 1
 train:
   output_dir: runs/kuka-onehot
-  max_steps: 1200
+  max_steps: 3000
   batch_size: 32
   learning_rate: 0.001
   warmup_steps: 100
   ema_decay: 0.995
   positive_weight: 4.0
   checkpoint_every: 100
-  eval_every: 400
+  eval_every: 500
   eval_episodes: 32

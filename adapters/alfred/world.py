@@ -8,14 +8,12 @@ renders FILM's ``planner_inputs`` from what the agent has seen, the slot answers
 from __future__ import annotations
 
 import json
-import sys
 from collections import defaultdict
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Literal
 
 from pydantic import Field
-from tqdm.auto import tqdm
 
 from adapters.alfred.data import AlfredDataError, load_floor_plan, load_trajectory, resolve_root
 from adapters.alfred.episodes import AlfredEpisode, EpisodeError, read_episodes
@@ -23,6 +21,7 @@ from adapters.alfred.scene import SceneMap, build_scene
 from adapters.alfred.task import AlfredNavTask
 from adapters.film.conventions import ACTION_NAMES
 from film_pip.config import TypedConfig
+from film_pip.episode_files import evaluate_episodes
 
 
 class AlfredNavWorldConfig(TypedConfig):
@@ -120,41 +119,17 @@ class AlfredNavWorld:
     def evaluate(self, planner, items: Iterable[AlfredEpisode | EpisodeError], otf=None, *, output: str | Path,
                  progress: bool = True, log=None, **_: object) -> dict:
         """Play every episode, append one result line each (resumable), return and write the summary."""
-        log = log or (lambda m: print(m, file=sys.stderr))
-        out = Path(output)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        side = out.with_suffix(".metrics.jsonl")
-        done = {json.loads(line)["id"] for line in out.read_text().splitlines() if line.strip()} if out.is_file() else set()
-        if done:
-            log(f"resuming: {len(done)} episodes already in {out}")
-        episodes, invalid = [], 0
-        for item in items:
-            if isinstance(item, EpisodeError):
-                invalid += 1
-                log(f"skipped: {item}")
-            elif item.id not in done:
-                episodes.append(item)
-        with open(out, "a") as res_f, open(side, "a") as side_f:
-            for ep in tqdm(episodes, desc="episodes", disable=not progress, dynamic_ncols=True):
-                try:
-                    task, stats = self.play(planner, ep)
-                except (AlfredDataError, OSError) as err:
-                    invalid += 1
-                    log(f"skipped {ep.id}: {err}")
-                    continue
-                res_f.write(json.dumps({
-                    "id": ep.id, "success": task.success, "actions": task.actions,
-                    "poses": [p.as_dict() for p in task.poses], "steps": task.steps,
-                    "collisions": task.collisions}) + "\n")
-                res_f.flush()
-                side_f.write(json.dumps({
-                    "id": ep.id, "expert_steps": len(ep.expert_actions) + 1,
-                    "final_distance_m": round(task.distance_to_target(), 3), **stats}) + "\n")
-                side_f.flush()
-        summary = summarize(out, side)
-        summary["invalid_lines"] = invalid
-        out.with_suffix(".summary.json").write_text(json.dumps(summary, indent=2))
-        return summary
+        def play_one(ep: AlfredEpisode) -> tuple[dict, dict]:
+            try:
+                task, stats = self.play(planner, ep)
+            except (AlfredDataError, OSError) as err:
+                raise EpisodeError(str(err)) from None
+            result = {"id": ep.id, "success": task.success, "actions": task.actions,
+                      "poses": [p.as_dict() for p in task.poses], "steps": task.steps, "collisions": task.collisions}
+            return result, {"id": ep.id, "expert_steps": len(ep.expert_actions) + 1,
+                            "final_distance_m": round(task.distance_to_target(), 3), **stats}
+
+        return evaluate_episodes(items, output, play_one, summarize, progress=progress, log=log)
 
 
 def summarize(results: Path, metrics: Path) -> dict:

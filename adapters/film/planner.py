@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from adapters.film.conventions import (RESOLUTION_CM, ROTATE_LEFT, STOP, face_then_stop, pose_to_cell,
+from adapters.film.conventions import (ROTATE_LEFT, STOP, face_then_stop, pose_to_cell,
                                        turn_or_go)
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.arrival import chosen_instance, fine_centre, frontier_leg, last_leg

@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
+from film_pip import episode_files
+
 COLOURS = ("red", "green", "blue", "yellow")
 X_RANGE = (0.40, 0.70)
 Y_RANGE = (-0.30, 0.30)
@@ -27,7 +29,7 @@ CUBE = 0.05
 FORMAT = 1
 
 
-class EpisodeError(ValueError):
+class EpisodeError(episode_files.EpisodeError):
     """One bad episode: where it came from, the field, and what is wrong."""
 
     def __init__(self, where: str, field_name: str, message: str):

@@ -15,7 +15,7 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
-from adapters.kuka.episodes import CUBE, KukaEpisode
+from adapters.kuka.episodes import CUBE
 
 COLOUR_RGBA = {"red": (0.9, 0.1, 0.1, 1), "green": (0.1, 0.75, 0.2, 1), "blue": (0.1, 0.3, 0.9, 1),
                "yellow": (0.95, 0.85, 0.1, 1)}

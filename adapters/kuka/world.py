@@ -9,7 +9,6 @@ plays the move in pybullet; the next plan starts from the scene that resulted (o
 from __future__ import annotations
 
 import json
-import sys
 import time
 from collections.abc import Iterable
 from pathlib import Path
@@ -17,7 +16,6 @@ from typing import Literal
 
 import numpy as np
 from pydantic import Field
-from tqdm.auto import tqdm
 
 from adapters.kuka.canvas import SIZE, cell_of, label_canvas
 from adapters.kuka.episodes import EpisodeError, KukaEpisode, generate_episode, read_episodes
@@ -26,6 +24,7 @@ from adapters.kuka.psi import read_plan
 from adapters.kuka.sim import KukaScene
 from adapters.kuka.task import KukaTask, expert_move
 from film_pip.config import TypedConfig
+from film_pip.episode_files import evaluate_episodes
 from film_pip.types import PlanRequest
 
 
@@ -98,37 +97,17 @@ class KukaWorld:
     def evaluate(self, planner, items: Iterable[KukaEpisode | EpisodeError], otf=None, *, output: str | Path,
                  progress: bool = True, log=None, **_: object) -> dict:
         """Play every episode, append one result line each (resumable), return and write the summary."""
-        log = log or (lambda m: print(m, file=sys.stderr))
-        out = Path(output)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        side = out.with_suffix(".metrics.jsonl")
-        done = {json.loads(line)["id"] for line in out.read_text().splitlines() if line.strip()} if out.is_file() else set()
-        if done:
-            log(f"resuming: {len(done)} episodes already in {out}")
-        episodes, invalid = [], 0
-        for item in items:
-            if isinstance(item, EpisodeError):
-                invalid += 1
-                log(f"skipped: {item}")
-            elif item.id not in done:
-                episodes.append(item)
-        with open(out, "a") as res_f, open(side, "a") as side_f:
-            for ep in tqdm(episodes, desc="episodes", disable=not progress, dynamic_ncols=True):
-                physics_before = self.scene.stats.physics_seconds
-                started = time.perf_counter()
-                task, stats = self.play(planner, ep)
-                res_f.write(json.dumps(task.result_line()) + "\n")
-                res_f.flush()
-                side_f.write(json.dumps({
-                    "id": ep.id, "task": ep.task, "mode": ep.mode, "moves": len(task.moves),
-                    "wall_seconds": round(time.perf_counter() - started, 4),
-                    "physics_seconds": round(self.scene.stats.physics_seconds - physics_before, 4),
-                    **{k: round(v, 4) if isinstance(v, float) else v for k, v in stats.items()}}) + "\n")
-                side_f.flush()
-        summary = summarize(out, side)
-        summary["invalid_lines"] = invalid
-        out.with_suffix(".summary.json").write_text(json.dumps(summary, indent=2))
-        return summary
+        def play_one(ep: KukaEpisode) -> tuple[dict, dict]:
+            physics_before = self.scene.stats.physics_seconds
+            started = time.perf_counter()
+            task, stats = self.play(planner, ep)
+            return task.result_line(), {
+                "id": ep.id, "task": ep.task, "mode": ep.mode, "moves": len(task.moves),
+                "wall_seconds": round(time.perf_counter() - started, 4),
+                "physics_seconds": round(self.scene.stats.physics_seconds - physics_before, 4),
+                **{k: round(v, 4) if isinstance(v, float) else v for k, v in stats.items()}}
+
+        return evaluate_episodes(items, output, play_one, summarize, progress=progress, log=log)
 
 
 def summarize(results: Path, metrics: Path) -> dict:
