@@ -32,7 +32,7 @@ def chosen_instance(goal: np.ndarray, plan: Plan | None, agent: Cell) -> np.ndar
         anchor = tuple(int(v) for v in np.unravel_index(int(np.argmax(plan.goal_map)), plan.goal_map.shape))
     elif plan is not None and plan.goal_cell is not None:
         anchor = plan.goal_cell
-    parts, n = ndimage.label(goal, structure=EIGHT_CONNECTED)
+    parts, _ = ndimage.label(goal, structure=EIGHT_CONNECTED)
     rows, cols = np.nonzero(parts)
     k = int(np.argmin(np.hypot(rows - anchor[0], cols - anchor[1])))
     return parts == parts[rows[k], cols[k]]
@@ -61,46 +61,41 @@ def standing_cells(instance: np.ndarray, centre: tuple[float, float], reach_m: f
     return near & square & ~instance
 
 
+def walk_to_nearest(passable: np.ndarray, agent: Cell, targets: np.ndarray) -> list[Cell] | None:
+    """Waypoints (without the agent's cell) of a shortest walk to the nearest reachable ``targets``
+    cell; [] when the agent stands on one, None when none can be reached."""
+    grid = passable.copy()
+    grid[agent] = True
+    dist = bfs_distances(grid, agent)
+    reachable = targets & (dist >= 0)
+    if not reachable.any():
+        return None
+    rows, cols = np.nonzero(reachable)
+    best = int(np.argmin(dist[rows, cols]))
+    path = canonical_path(grid, agent, (int(rows[best]), int(cols[best])))
+    return list(path[1:]) if path else None
+
+
 def last_leg(passable: np.ndarray, agent: Cell, instance: np.ndarray, centre: tuple[float, float] | None = None,
              reach_m: float = 1.25, max_off_axis_deg: float = 30.0) -> list[Cell]:
     """Waypoints (without the agent's cell) to the nearest good standing cell of ``instance``, whose
     centre is ``centre`` (default: the mean of its cells); empty when the agent already stands on
-    one, or none can be reached."""
+    one, or none can be reached. Failing a square view, any cell within reach will do."""
     if centre is None:
         rows, cols = np.nonzero(instance)
         centre = (float(rows.mean()), float(cols.mean()))
     for limit in (max_off_axis_deg, 45.0):
-        good = standing_cells(instance, centre, reach_m, limit)
-        if good[agent]:
-            return []
-        grid = passable.copy()
-        grid[agent] = True
-        dist = bfs_distances(grid, agent)
-        reachable = good & (dist >= 0)
-        if reachable.any():
-            rows, cols = np.nonzero(reachable)
-            best = int(np.argmin(dist[rows, cols]))
-            path = canonical_path(grid, agent, (int(rows[best]), int(cols[best])))
-            return list(path[1:]) if path else []
+        leg = walk_to_nearest(passable, agent, standing_cells(instance, centre, reach_m, limit))
+        if leg is not None:
+            return leg
     return []
 
 
 def frontier_leg(passable: np.ndarray, observed: np.ndarray, agent: Cell, min_steps: int = 2) -> list[Cell]:
     """Waypoints to the nearest frontier cell at least ``min_steps`` away: a known, passable cell
     with an unknown 4-neighbour. Empty when there is none."""
-    grid = passable.copy()
-    grid[agent] = True
-    dist = bfs_distances(grid, agent)
-    unknown = ~observed
-    near_unknown = np.zeros_like(unknown)
-    near_unknown[1:] |= unknown[:-1]
-    near_unknown[:-1] |= unknown[1:]
-    near_unknown[:, 1:] |= unknown[:, :-1]
-    near_unknown[:, :-1] |= unknown[:, 1:]
-    frontier = observed & passable & near_unknown & (dist >= min_steps)
-    if not frontier.any():
-        return []
-    rows, cols = np.nonzero(frontier)
-    best = int(np.argmin(dist[rows, cols]))
-    path = canonical_path(grid, agent, (int(rows[best]), int(cols[best])))
-    return list(path[1:]) if path else []
+    near_unknown = ndimage.binary_dilation(~observed, structure=ndimage.generate_binary_structure(2, 1))
+    frontier = observed & passable & near_unknown
+    rr, cc = np.indices(observed.shape)
+    frontier &= np.abs(rr - agent[0]) + np.abs(cc - agent[1]) >= min_steps
+    return walk_to_nearest(passable, agent, frontier) or []

@@ -55,13 +55,14 @@ class KukaTask:
         """multi: every constraint; single: the next one in build order that does not hold yet."""
         if self.episode.mode == "multi":
             return list(self.episode.constraints)
-        k = next((i for i, (t, b) in enumerate(self.build_order) if not self._holds(t, b)), len(self.build_order) - 1)
+        k = next((i for i, (t, b) in enumerate(self.build_order) if not self.holds(t, b)), len(self.build_order) - 1)
         return [self.build_order[k]]
 
     def visible_instructions(self) -> list[str]:
         return [self.episode.instructions[self.episode.constraints.index(c)] for c in self.visible_constraints()]
 
-    def _holds(self, top: str, bottom: str) -> bool:
+    def holds(self, top: str, bottom: str) -> bool:
+        """Whether [top, bottom] holds now (DESIGN.md 6.2's rule)."""
         return satisfied([(top, bottom)], self.blocks()) == 1
 
     # -- dynamics ---------------------------------------------------------------------------
@@ -95,7 +96,7 @@ def expert_move(task: KukaTask) -> tuple[Cell, Cell]:
     """The scripted expert: the first constraint of the build order that does not hold yet."""
     blocks = task.blocks()
     for top, bottom in task.build_order:
-        if not task._holds(top, bottom):
+        if not task.holds(top, bottom):
             return cell_of(*blocks[top][:2]), cell_of(*blocks[bottom][:2])
     top, bottom = task.build_order[-1]
     return cell_of(*blocks[top][:2]), cell_of(*blocks[bottom][:2])
