@@ -33,16 +33,6 @@ def level_of(z: float) -> int:
     return max(0, int(round((z - CUBE / 2) / CUBE)))
 
 
-def top_blocks(blocks: dict[str, tuple[float, float, float]]) -> dict[Cell, str]:
-    """Per cell, the topmost cube whose centre lies over it."""
-    out: dict[Cell, tuple[float, str]] = {}
-    for name, (x, y, z) in blocks.items():
-        cell = cell_of(x, y)
-        if cell not in out or z > out[cell][0]:
-            out[cell] = (z, name)
-    return {c: n for c, (_, n) in out.items()}
-
-
 def block_at(blocks: dict[str, tuple[float, float, float]], cell: Cell, radius_cells: float = 1.5) -> str | None:
     """The topmost cube within ``radius_cells`` of ``cell``'s centre, nearest first on ties."""
     cx, cy = centre_of(cell)

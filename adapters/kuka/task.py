@@ -55,7 +55,7 @@ class KukaTask:
         """multi: every constraint; single: the next one in build order that does not hold yet."""
         if self.episode.mode == "multi":
             return list(self.episode.constraints)
-        k = next((i for i, (t, b) in enumerate(self.build_order) if not self.holds(t, b)), len(self.build_order) - 1)
+        k = next((i for i, c in enumerate(self.build_order) if not self.holds(*c)), len(self.build_order) - 1)
         return [self.build_order[k]]
 
     def visible_instructions(self) -> list[str]:
