@@ -75,6 +75,44 @@ def evaluate(config: str, overrides: tuple[str, ...], episodes_file: str, output
     click.echo(json.dumps(summary, indent=2))
 
 
+@main.command()
+@click.argument("config")
+@click.argument("overrides", nargs=-1)
+@click.option("--output", default="runs/replay", show_default=True,
+              help="folder for results.jsonl (appended per episode, resumable), the summary and the GIFs")
+@click.option("--limit", type=int, default=None, help="only the first N recordings")
+@click.option("--quiet", is_flag=True, help="no progress bar")
+def run(config: str, overrides: tuple[str, ...], output: str, limit: int | None, quiet: bool) -> None:
+    """Run recorded episodes through perception -> mapping -> planner (world.type: replica)."""
+    cfg = _load(config, overrides)
+    world, planner = _world(cfg), _planner(cfg)
+    if not hasattr(world, "run"):
+        raise click.ClickException(f"world type {cfg.world.type!r} has no recordings to run; use world.type=replica")
+    summary = world.run(planner, output, progress=not quiet, limit=limit,
+                        log=lambda m: click.echo(m, err=True), echo=click.echo)
+    click.echo(json.dumps(summary, indent=2))
+
+
+@main.command()
+@click.option("--split", type=click.Choice(["train", "valid_seen", "valid_unseen"]), required=True)
+@click.option("--n", "n", type=int, default=10)
+@click.option("--out", "out", required=True, help="one episode folder each is written under this folder")
+@click.option("--seed", type=int, default=0, help="which episodes are drawn")
+@click.option("--max-actions", type=int, default=None, help="only experts of at most this many moves")
+@click.option("--alfred-root", default=None, help="ALFRED data folder (default: ../shared/alfred beside the checkout)")
+def record(split: str, n: int, out: str, seed: int, max_actions: int | None, alfred_root: str | None) -> None:
+    """Replay ALFRED experts in pybullet replica scenes and record them (DESIGN.md 6.4)."""
+    from adapters.alfred.data import AlfredDataError
+    from adapters.replica.record import record as record_episodes
+
+    try:
+        paths = record_episodes(split, n, out, seed, alfred_root, max_actions, log=lambda m: click.echo(m, err=True))
+    except AlfredDataError as err:
+        raise click.ClickException(str(err)) from None
+    for path in paths:
+        click.echo(str(path))
+
+
 @main.group()
 def episodes() -> None:
     """Write benchmark episode files (JSON Lines on stdout)."""

@@ -139,20 +139,21 @@ class ExperimentConfig(StrictModel):
     @field_validator("world", mode="before")
     @classmethod
     def _world(cls, value: Any) -> BaseModel:
-        return _typed("world", registry.worlds, value)
+        return typed_config("world", registry.worlds, value)
 
     @field_validator("planner", mode="before")
     @classmethod
     def _planner(cls, value: Any) -> BaseModel:
-        return _typed("planner", registry.planners, value)
+        return typed_config("planner", registry.planners, value)
 
     @field_validator("text_encoder", mode="before")
     @classmethod
     def _text_encoder(cls, value: Any) -> BaseModel:
-        return _typed("text_encoder", registry.text_encoders, value)
+        return typed_config("text_encoder", registry.text_encoders, value)
 
 
-def _typed(section: str, reg: registry.Registry, value: Any) -> BaseModel:
+def typed_config(section: str, reg: registry.Registry, value: Any) -> BaseModel:
+    """Validate a ``type:``-tagged section against the config class of the entry it names."""
     if isinstance(value, BaseModel):
         return value
     if not isinstance(value, dict) or "type" not in value:

@@ -20,11 +20,19 @@ class Detections:
 
 
 class Detector(ABC):
+    """``Detector(rgb, **frame) -> Detections``. ``frame`` carries what a recording or simulator has
+    beside the image (``seg``, ``instance_labels``); a learned detector ignores it.
+
+    A registered detector has a pydantic ``config_class`` (with its ``type``) and ``from_config``.
+    """
+
     @abstractmethod
     def __call__(self, rgb: np.ndarray, **frame) -> Detections: ...
 
 
 class DepthSource(ABC):
+    """``DepthSource(rgb, sensor) -> depth``; registered like a detector."""
+
     @abstractmethod
     def __call__(self, rgb: np.ndarray, sensor: np.ndarray | None = None) -> np.ndarray:
         """(H, W) float32 metres; invalid pixels are NaN."""

@@ -2,9 +2,21 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
 from perception.base import Detections, Detector, check_rgb
+
+STUFF = ("background", "floor", "wall", "furniture")
+
+
+class ReplayDetectorConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    type: Literal["replay"] = "replay"
+    ignore: list[str] = Field(list(STUFF), description="labels that are not objects (no detection)")
+    min_pixels: int = Field(1, ge=1, description="smaller instances are dropped")
 
 
 class ReplayDetector(Detector):
@@ -14,9 +26,16 @@ class ReplayDetector(Detector):
     label is an error naming the id, since silently dropping it would hide a broken recording.
     """
 
-    def __init__(self, ignore: tuple[str, ...] = ("background", "floor", "wall"), min_pixels: int = 1):
-        self.ignore = set(ignore)
-        self.min_pixels = min_pixels
+    config_class = ReplayDetectorConfig
+
+    def __init__(self, config: ReplayDetectorConfig | None = None):
+        self.config = config or ReplayDetectorConfig()
+        self.ignore = set(self.config.ignore)
+        self.min_pixels = self.config.min_pixels
+
+    @classmethod
+    def from_config(cls, config: ReplayDetectorConfig) -> "ReplayDetector":
+        return cls(config)
 
     def __call__(self, rgb: np.ndarray, seg: np.ndarray | None = None,
                  instance_labels: dict[int, str] | None = None, **_) -> Detections:

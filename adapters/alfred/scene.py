@@ -23,6 +23,8 @@ class SceneMap:
     objects: list[tuple[str, tuple[int, int]]] = field(default_factory=list)  # (type, cell)
     # (type, cell) -> the 5 cm pixel of the cell that holds the object's position (MapFrame.sub_cell)
     sub_cells: dict[tuple[str, tuple[int, int]], tuple[int, int]] = field(default_factory=dict)
+    # (type, cell) -> the object's ALFRED position (x, y, z) in metres (y up): replica scenes use it
+    positions: dict[tuple[str, tuple[int, int]], tuple[float, float, float]] = field(default_factory=dict)
 
     @property
     def size(self) -> int:
@@ -60,12 +62,13 @@ def build_scene(traj: Trajectory, plan: FloorPlan, size: int = 48) -> SceneMap:
         cell = frame.cell(int(ix), int(iz))
         if frame.inside(cell):
             free[cell] = True
-    objects: dict[tuple[str, tuple[int, int]], tuple[int, int]] = {}  # first position of a (type, cell) wins
-    positions = [(kind, x, z) for kind, x, _, z in traj.object_poses]
-    positions += [(oid.type, oid.x, oid.z) for oid in _plan_object_ids(traj) + plan.object_ids()]
-    for kind, x, z in positions:
-        objects.setdefault((kind, frame.cell_of(x, z)), frame.sub_cell(x, z))
-    return SceneMap(frame, free, list(objects), objects)
+    found: dict[tuple[str, tuple[int, int]], tuple[float, float, float]] = {}  # the first of a (type, cell) wins
+    positions = list(traj.object_poses)
+    positions += [(oid.type, oid.x, oid.y, oid.z) for oid in _plan_object_ids(traj) + plan.object_ids()]
+    for kind, x, y, z in positions:
+        found.setdefault((kind, frame.cell_of(x, z)), (x, y, z))
+    subs = {key: frame.sub_cell(x, z) for key, (x, _, z) in found.items()}
+    return SceneMap(frame, free, list(found), subs, found)
 
 
 def visible_cells(free: np.ndarray, cell: tuple[int, int], film_o: float, fov_deg: float = 60.0,

@@ -1,0 +1,84 @@
+"""Replay a recording through perception -> mapping -> the FILM planner slot (open loop).
+
+The agent follows the recorded poses; at every frame the planner answers an action for the map
+built so far, which is compared with the recorded expert's action.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from adapters.alfred.geometry import MapFrame, Pose
+from adapters.film.conventions import ACTION_NAMES, pose_to_cell
+from adapters.film.planner import FILMPlanner
+from adapters.replica.metrics import map_scores, map_statistics, target_recalled
+from adapters.replica.pipeline import FINE, Pipeline
+from adapters.replica.recording import Recording, RecordingError
+from adapters.replica.render import map_image, panel
+from mapping import Intrinsics
+
+
+def pipeline_for(recording: Recording, detector, depth_source, **mapping) -> Pipeline:
+    meta = recording.meta
+    try:
+        frame = MapFrame(**meta["scene"]["map_frame"])
+        intrinsics = Intrinsics.from_dict(meta["camera"]["intrinsics"])
+        cam = meta["camera"]
+        return Pipeline(detector, depth_source, frame, intrinsics, meta["categories"], meta["target"]["type"],
+                        float(cam["height_m"]), float(cam["horizon_deg"]), **mapping)
+    except (KeyError, TypeError, ValueError) as err:
+        raise RecordingError(f"{recording.folder / 'episode.json'}: field {err} is missing or malformed") from None
+
+
+def episode_info(recording: Recording) -> dict:
+    meta = recording.meta
+    return {"instruction": meta["instruction"], "task_desc": meta.get("task_desc", ""),
+            "categories": meta["categories"], "goal_type": meta["target"]["type"]}
+
+
+def replay(recording: Recording, detector, depth_source, slot: FILMPlanner, gif: Path | None = None,
+           target_min_pixels: int = 20, **mapping) -> dict:
+    """One recording's result line: map scores, target recall, action agreement, ms per stage."""
+    pipe = pipeline_for(recording, detector, depth_source, **mapping)
+    slot.reset(episode_info(recording))
+    meta = recording.meta
+    scale = float(meta.get("depth_scale", 0.001))
+    target, target_inst = meta["target"], meta["target"].get("instance")
+    actions, frames, in_view = [], [], False
+    for fr in recording.frames():
+        pose = Pose.from_metres(fr.pose["x"], fr.pose["z"], fr.pose["rotation"])
+        inputs = pipe.step(fr.rgb, fr.depth.astype(np.float32) * scale, pose, seg=fr.seg,
+                           instance_labels=recording.instance_labels)
+        action = ACTION_NAMES[int(slot.plan(inputs))]
+        actions.append(action)
+        if target_inst is not None:
+            in_view |= int((fr.seg == target_inst).sum()) >= target_min_pixels
+        if gif is not None:
+            plan = slot.plan_obj
+            cell, heading = pose_to_cell(inputs["pose_pred"])
+            img = map_image(pipe.mapper.grid, pipe.categories, target["type"], cell, heading,
+                            plan.path_map if plan is not None else None, plan.goal_map if plan is not None else None)
+            frames.append(panel(fr.rgb, img, f"{fr.index}: planner {action} / expert {meta['actions'][fr.index]}"))
+    truth = recording.true_map()
+    scores = map_scores(pipe.mapper.grid, pipe.categories, *truth) if truth is not None else {}
+    target_cell = MapFrame(**meta["scene"]["map_frame"]).cell_of(target["position"]["x"], target["position"]["z"])
+    expert = meta["actions"]
+    result = {
+        "id": recording.id, "frames": len(recording), **scores,
+        "target_in_view": in_view,
+        "target_recalled": target_recalled(pipe.mapper.grid, pipe.categories, target["type"], target_cell, FINE),
+        "action_agreement": float(np.mean([a == b for a, b in zip(actions, expert)])),
+        "map_cells": map_statistics(pipe.mapper.grid, pipe.categories),
+        "actions": actions, "expert_actions": expert,
+        "ms_per_step": {**pipe.ms_per_step(),
+                        "planning": round(1000.0 * slot.stats["planning_seconds"] / max(len(actions), 1), 2)},
+    }
+    if gif is not None and frames:
+        import imageio.v3 as iio
+
+        gif.parent.mkdir(parents=True, exist_ok=True)
+        iio.imwrite(gif, np.stack(frames), duration=500, loop=0)
+        result["gif"] = str(gif)
+    return result

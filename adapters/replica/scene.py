@@ -1,0 +1,197 @@
+"""A pybullet replica of an ALFRED floor plan (DESIGN.md 6.4), rendered by FILM's camera.
+
+- Floor: a slab with its top at Z = 0 (THOR's floor, y = 0).
+- Cells that are not free: boxes. A non-free cell next to free space that holds an object (or
+  touches one) is furniture, counter height or lower so that the objects on it show; the others
+  are room-height walls. Non-free cells more than ``depth_cells`` away from free space are never
+  seen and get no box.
+- Objects: labelled, coloured cubes at their ALFRED positions and heights; receptacles (counters,
+  tables, sinks, ...) are larger than small objects.
+
+World frame (``mapping.camera``): X = THOR x, Y = THOR z, Z up. Instance ids of the segmentation:
+0 nothing, 1 floor, 2 wall, 3 furniture, 10 + k the k-th object.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+from scipy import ndimage
+
+from adapters.alfred.geometry import STEP, Pose
+from adapters.alfred.scene import SceneMap
+from film_pip.viz import label_colour
+from mapping.camera import Intrinsics, camera_to_world
+from mapping.frame import MapGeometry
+
+WALL_HEIGHT = 2.5
+FURNITURE_HEIGHT = 0.9
+INSET = 0.01  # box faces that look onto free space stay 1 cm inside their cell
+SMALL, LARGE, SLAB = 0.12, 0.3, 0.04  # small objects: cubes; receptacles: LARGE x LARGE x SLAB slabs
+RECEPTACLES = {
+    "ArmChair", "Bathtub", "BathtubBasin", "Bed", "Cabinet", "Cart", "CoffeeMachine", "CoffeeTable", "CounterTop",
+    "Desk", "DiningTable", "Drawer", "Dresser", "Fridge", "GarbageCan", "LaundryHamper", "Microwave", "Ottoman",
+    "Safe", "Shelf", "SideTable", "Sink", "SinkBasin", "Sofa", "StoveBurner", "TVStand", "Toilet", "Television",
+}
+STUFF = {1: "floor", 2: "wall", 3: "furniture"}
+FIRST_OBJECT = 10
+STUFF_COLOURS = {1: (0.85, 0.8, 0.7), 2: (0.92, 0.92, 0.9), 3: (0.55, 0.4, 0.3)}
+
+
+@dataclass(frozen=True)
+class FilmCamera:
+    """FILM's camera: 300 x 300, 60 degrees horizontal FOV, 1.55 m high, 45 degrees down."""
+
+    width: int = 300
+    height: int = 300
+    hfov_deg: float = 60.0
+    height_m: float = 1.55
+    horizon_deg: float = 45.0
+    near: float = 0.05
+    far: float = 20.0
+
+    @property
+    def intrinsics(self) -> Intrinsics:
+        return Intrinsics.from_fov(self.width, self.height, self.hfov_deg)
+
+    def pose(self, pose: Pose) -> np.ndarray:
+        """Camera-to-world transform at an ALFRED grid pose."""
+        return camera_to_world((pose.x, pose.z, self.height_m), pose.rotation, self.horizon_deg)
+
+
+def film_geometry(scene: SceneMap, fine: int = 5) -> MapGeometry:
+    """FILM's 5 cm map over the scene's 48 x 48 canvas: cell (r, c) covers pixels [5r, 5r + 5)."""
+    f = scene.frame
+    return MapGeometry(f.size * fine, STEP / fine, (f.r0 + 0.5) * STEP, (f.c0 - 0.5) * STEP)
+
+
+@dataclass
+class Box:
+    centre: tuple[float, float, float]
+    half: tuple[float, float, float]
+    instance: int
+
+
+class ReplicaScene:
+    def __init__(self, scene: SceneMap, camera: FilmCamera | None = None, depth_cells: int = 3):
+        self.scene, self.camera = scene, camera or FilmCamera()
+        self.geometry = film_geometry(scene)
+        self.instance_labels: dict[int, str] = dict(STUFF)
+        self.object_keys: dict[int, tuple[str, tuple[int, int]]] = {}  # instance -> the SceneMap's (type, cell)
+        self.boxes: list[Box] = []
+        self._layout(depth_cells)
+        self.client = p.connect(p.DIRECT)
+        self._body_instance: dict[int, int] = {}
+        self._build()
+
+    # -- layout ------------------------------------------------------------------------------
+    def _cell_xy(self, r: int, c: int) -> tuple[float, float]:
+        f = self.scene.frame
+        return (f.r0 - r) * STEP, (f.c0 + c) * STEP
+
+    def _layout(self, depth_cells: int) -> None:
+        free = self.scene.free
+        size = free.shape[0]
+        near_free = ndimage.binary_dilation(free, np.ones((2 * depth_cells + 1,) * 2, bool)) & ~free
+        beside_free = ndimage.binary_dilation(free, np.ones((5, 5), bool)) & ~free
+        objects = sorted(self.scene.positions.items())
+        # furniture: non-free cells beside free space that hold an object or touch one. Its top sits
+        # just under the lowest small object standing on it between 0.3 and 1.2 m (what lies lower
+        # is inside a drawer or cabinet and stays hidden), else at counter height.
+        holds = np.zeros(free.shape, bool)
+        top = np.full(free.shape, FURNITURE_HEIGHT)
+        for (kind, cell), (_, y, _) in objects:
+            holds[cell] = True
+            if kind not in RECEPTACLES and 0.3 <= y <= 1.2:
+                top[cell] = min(top[cell], max(y - SMALL / 2.0 - 0.01, 0.3))
+        furniture = beside_free & ndimage.binary_dilation(holds, np.ones((3, 3), bool))
+        for r, c in zip(*np.nonzero(near_free)):
+            height = float(top[r, c]) if furniture[r, c] else WALL_HEIGHT
+            x, y = self._cell_xy(r, c)
+            # inset the faces that look onto free space (rows grow with -X, columns with +Y)
+            inset = [INSET if 0 <= r + dr < size and 0 <= c + dc < size and free[r + dr, c + dc] else 0.0
+                     for dr, dc in ((-1, 0), (1, 0), (0, 1), (0, -1))]
+            x_hi, x_lo, y_hi, y_lo = (STEP / 2 - i for i in inset)
+            self.boxes.append(Box((x + (x_hi - x_lo) / 2, y + (y_hi - y_lo) / 2, height / 2),
+                                  ((x_hi + x_lo) / 2, (y_hi + y_lo) / 2, height / 2), 3 if furniture[r, c] else 2))
+        for k, ((kind, cell), (x, y, z)) in enumerate(objects):
+            inst = FIRST_OBJECT + k
+            self.instance_labels[inst] = kind
+            self.object_keys[inst] = (kind, cell)
+            if kind in RECEPTACLES:  # a slab on the furniture's top (or at its own height, if higher)
+                surface = float(top[cell]) if furniture[cell] else 0.0
+                zc = max(y, surface + SLAB / 2.0)
+                self.boxes.append(Box((x, z, zc), (LARGE / 2.0, LARGE / 2.0, SLAB / 2.0), inst))
+            else:
+                self.boxes.append(Box((x, z, max(y, SMALL / 2.0)), (SMALL / 2.0,) * 3, inst))
+
+    def _build(self) -> None:
+        cid = self.client
+        extent = self.scene.size * STEP
+        centre = self._cell_xy(self.scene.size // 2, self.scene.size // 2)
+        floor = Box((centre[0], centre[1], -0.05), (extent, extent, 0.05), 1)
+        for box in [floor] + self.boxes:
+            colour = STUFF_COLOURS.get(box.instance) or label_colour(self.instance_labels[box.instance])
+            vis = p.createVisualShape(p.GEOM_BOX, halfExtents=box.half, rgbaColor=[*colour, 1.0], physicsClientId=cid)
+            body = p.createMultiBody(baseMass=0, baseVisualShapeIndex=vis, basePosition=box.centre, physicsClientId=cid)
+            self._body_instance[body] = box.instance
+        lut = np.zeros(max(self._body_instance) + 2, np.uint16)
+        for body, inst in self._body_instance.items():
+            lut[body] = inst
+        self._lut = lut
+
+    def close(self) -> None:
+        if p.isConnected(self.client):
+            p.disconnect(self.client)
+
+    def __del__(self):  # pragma: no cover - interpreter shutdown order varies
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # -- rendering ---------------------------------------------------------------------------
+    def render(self, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """RGB (H, W, 3) uint8, metric depth (H, W) float32 (NaN where nothing was hit) and
+        instance ids (H, W) uint16 at a grid pose."""
+        cam = self.camera
+        t = cam.pose(pose)
+        eye, down, forward = t[:3, 3], t[:3, 1], t[:3, 2]
+        view = p.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), (-down).tolist(), physicsClientId=self.client)
+        proj = p.computeProjectionMatrixFOV(fov=cam.intrinsics.vfov_deg, aspect=cam.width / cam.height,
+                                            nearVal=cam.near, farVal=cam.far, physicsClientId=self.client)
+        _, _, rgba, zbuf, seg = p.getCameraImage(cam.width, cam.height, view, proj, shadow=0,
+                                                 lightDirection=[0.4, -0.3, 1.0], renderer=p.ER_TINY_RENDERER,
+                                                 physicsClientId=self.client)
+        rgb = np.asarray(rgba, np.uint8).reshape(cam.height, cam.width, 4)[..., :3].copy()
+        zbuf = np.asarray(zbuf, np.float64).reshape(cam.height, cam.width)
+        depth = (cam.far * cam.near / (cam.far - (cam.far - cam.near) * zbuf)).astype(np.float32)
+        seg = np.asarray(seg, np.int64).reshape(cam.height, cam.width)
+        ids = np.where(seg >= 0, self._lut[np.clip(seg, 0, len(self._lut) - 1)], 0).astype(np.uint16)
+        depth[ids == 0] = np.nan
+        return rgb, depth, ids
+
+    # -- ground truth ------------------------------------------------------------------------
+    def true_map(self, band: tuple[float, float] = (0.15, 1.8)) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """The replica's top-down truth on FILM's 5 cm map: obstacles (any box that reaches into
+        the height band) and, per object class, the cells where it is the topmost surface, as a
+        camera straight above would see it (what lies inside furniture is not on the map)."""
+        g = self.geometry
+        rows, cols = np.mgrid[0:g.size, 0:g.size]
+        px = g.row_origin - (rows + 0.5) * g.resolution
+        py = g.col_origin + (cols + 0.5) * g.resolution
+        obstacle = np.zeros((g.size, g.size), bool)
+        topmost = np.zeros((g.size, g.size), np.int64)
+        for box in sorted(self.boxes, key=lambda b: b.centre[2] + b.half[2]):
+            (x, y, z), (hx, hy, hz) = box.centre, box.half
+            inside = (np.abs(px - x) <= hx) & (np.abs(py - y) <= hy)
+            if z - hz <= band[1] and z + hz >= band[0]:
+                obstacle |= inside
+            topmost[inside] = box.instance
+        classes: dict[str, np.ndarray] = {}
+        for inst in np.unique(topmost[topmost >= FIRST_OBJECT]):
+            kind = self.instance_labels[int(inst)]
+            classes[kind] = classes.get(kind, np.zeros_like(obstacle)) | (topmost == inst)
+        return obstacle, classes
