@@ -140,6 +140,47 @@ def kuka_table() -> list[str]:
     return out + ["", "</details>", ""]
 
 
+def replica_tables() -> list[str]:
+    out = []
+    rp = _load("replica-replay")
+    if rp:
+        out += ["## The egocentric pipeline: replaying the shipped recordings (issue 4)", "",
+                f"Recordings: `{rp['recordings']}` (8 valid_unseen subgoals, 69 frames) · command: "
+                "`python benchmarks/replica_bench.py replay` · machine: " + rp["machine"], "",
+                "Map IoU against the replica's true top-down map, over the cells the agent explored (obstacles on "
+                "FILM's 5 cm map and on the 25 cm canvas; object classes on the canvas, mean over classes). Target "
+                "recall: the target's class is on the map at its cell (or a neighbour) once it has been in view. "
+                "Agreement: the planner's action equals the recorded expert's at the same frame (open loop; at map "
+                "level the same slot agrees about as rarely, since it follows its own route, not the expert's). "
+                "ms per step of each stage, render excluded (frames come from disk).", "",
+                "| row | obstacle IoU (5 cm) | obstacle IoU (canvas) | semantic mIoU | target recall (in view) | "
+                "action agreement | ms / step: perception, mapping, planning |", "|---|---|---|---|---|---|---|"]
+        for name, r in rp["rows"].items():
+            ms = r["ms_per_step"]
+            out.append(f"| {name} | {_fmt(r['obstacle_iou'], 3)} | {_fmt(r['obstacle_iou_canvas'], 3)} | "
+                       f"{_fmt(r['semantic_miou'], 3)} | {_fmt(r['target_recall'], 3)} ({r['target_in_view']}) | "
+                       f"{_fmt(r['action_agreement'], 3)} | {ms.get('perception', 0):.1f}, {ms.get('mapping', 0):.1f}, "
+                       f"{ms.get('planning', 0):.1f} |")
+        out += ["", "Commands: " + ", ".join(f"`{r['command']}`" for r in rp["rows"].values()), ""]
+    for path in sorted(RESULTS.glob("replica-closed-loop-*.json")):
+        cl = json.loads(path.read_text())
+        out += [f"## The egocentric pipeline: closed loop in replica scenes ({path.stem.split('-', 3)[-1]})", "",
+                f"Episodes: `{cl['episodes']}` (valid_unseen, drawn from the 20-trajectory sample) · command: "
+                f"`python benchmarks/replica_bench.py closed-loop` · machine: {cl['machine']}", "",
+                "The same episodes and rules at map level (DESIGN.md 6.3's ray-cast view) and live in the replica "
+                "(render -> replay perception -> open3d mapping -> the FILM slot). ms per step of each stage.", "",
+                "| row | SR | PLW-SR | collisions | steps | ms / step: render, perception, mapping, planning |",
+                "|---|---|---|---|---|---|"]
+        for name, r in cl["rows"].items():
+            ms = r.get("ms_per_step")
+            timing = (f"{ms['render']:.0f}, {ms['perception']:.1f}, {ms['mapping']:.1f}, {ms['planning']:.1f}" if ms
+                      else f"planning {r['planning_ms_per_step']:.1f}")
+            out.append(f"| {name} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | {r['collisions']} | "
+                       f"{r['steps_mean']:.1f} | {timing} |")
+        out += ["", "Commands: " + ", ".join(f"`{r['command']}`" for r in cl["rows"].values()), ""]
+    return out
+
+
 def training_times() -> list[str]:
     out = ["## Training wall time of the shipped checkpoints", "",
            "From each checkpoint's `planner_config.json` (`training`), written by `film-pip train`. Both ran on "
@@ -199,6 +240,7 @@ def main() -> None:
         lines.append("")
     lines += alfred_table()
     lines += kuka_table()
+    lines += replica_tables()
     lines += training_times()
     curves = learning_curves()
     if curves:

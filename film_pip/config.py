@@ -78,6 +78,8 @@ class DataConfig(StrictModel):
 
 class TrainConfig(StrictModel):
     output_dir: str = "runs/pip"
+    target: Literal["planner", "world"] = Field(
+        "planner", description="'world': the world trains its own learned part (e.g. the replica's detector)")
     max_steps: int = Field(1500, ge=1)
     batch_size: int = Field(64, ge=1)
     learning_rate: float = Field(1e-3, gt=0)

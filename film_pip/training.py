@@ -151,6 +151,11 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
           progress: bool = True) -> Path:
     """Train, export the EMA weights to ``<output_dir>/final`` (fp16) and return that path."""
     tc = cfg.train
+    if tc.target == "world":  # e.g. a perception module of the world; the core does not know it
+        world = registry.worlds.get(cfg.world.type)(cfg.world)
+        if not hasattr(world, "train"):
+            raise ValueError(f"train.target: world type {cfg.world.type!r} has nothing to train")
+        return world.train(cfg, resume=resume, log=log, progress=progress)
     if tc.num_threads:
         torch.set_num_threads(tc.num_threads)
     torch.manual_seed(tc.seed)

@@ -39,17 +39,20 @@ _OFFSET, _MASK = 1 << 20, (1 << 21) - 1  # voxel indices within +-2^20 of the or
 
 def voxelize(points: np.ndarray, voxel: float, labels: np.ndarray | None = None
              ) -> tuple[np.ndarray, np.ndarray | None]:
-    """One point per occupied voxel (its centre). With ``labels`` (int, -1 = none), a voxel takes the
+    """One point per occupied voxel (the mean of its points). With ``labels`` (int, -1 = none), a voxel takes the
     largest label id among its points, so a labelled surface is never erased by unlabelled ones."""
     if len(points) == 0:
         return points.reshape(0, 3), (labels[:0] if labels is not None else None)
     cells = np.floor(points / voxel).astype(np.int64) + _OFFSET  # one int64 key per voxel: 1-D unique is fast
     keys = (cells[:, 0] << 42) | (cells[:, 1] << 21) | cells[:, 2]
     uniq, inverse = np.unique(keys, return_inverse=True)
-    grid = np.stack([uniq >> 42, (uniq >> 21) & _MASK, uniq & _MASK], axis=1) - _OFFSET
-    centres = (grid + 0.5) * voxel
+    inverse = inverse.ravel()
+    counts = np.bincount(inverse, minlength=len(uniq)).astype(np.float64)
+    # the mean of each voxel's points, not its centre: a centre can push a surface that lies on a
+    # cell border into the next cell
+    centres = np.stack([np.bincount(inverse, points[:, k], len(uniq)) for k in range(3)], axis=1) / counts[:, None]
     if labels is None:
         return centres, None
     out = np.full(len(uniq), -1, dtype=np.int64)
-    np.maximum.at(out, inverse.ravel(), labels.astype(np.int64))
+    np.maximum.at(out, inverse, labels.astype(np.int64))
     return centres, out

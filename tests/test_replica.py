@@ -186,3 +186,23 @@ def test_film_pip_run_prints_each_episode_and_resumes(tmp_path):
     assert len(list(tmp_path.glob("*.gif"))) == 2 and (tmp_path / "results.summary.json").is_file()
     res = CliRunner().invoke(main, args)  # everything already done: nothing replayed again
     assert res.exit_code == 0 and "resuming: 2 episodes" in res.output and "obstacle IoU" not in res.output
+
+
+def test_detector_training_runs_resumes_and_exports_a_loadable_checkpoint(tmp_path):
+    from film_pip.training import train
+    from perception.learned import LearnedDetector, LearnedDetectorConfig
+
+    overrides = [f"train.output_dir={tmp_path}", "train.max_steps=2", "train.checkpoint_every=1", "train.batch_size=2",
+                 f"world.detector_data.recordings={RECORDINGS}", "world.gif=false"]
+    cfg = load_config(CONFIGS / "detector-learned.yaml", overrides)
+    train(cfg, log=lambda _: None, progress=False)
+    cfg = load_config(CONFIGS / "detector-learned.yaml", overrides[:1] + ["train.max_steps=3"] + overrides[2:])
+    logs = []
+    final = train(cfg, resume=True, log=logs.append, progress=False)
+    assert any("resumed from" in m and "at step 2" in m for m in logs)
+    steps = [json.loads(line) for line in (tmp_path / "log.jsonl").read_text().splitlines()]
+    assert "final" in steps[-1] and steps[-1]["final"]["held_out_pixel"]["all_miou"] >= 0.0
+    detector = LearnedDetector.from_config(LearnedDetectorConfig(checkpoint=str(final)))
+    det = detector(Recording(sorted(RECORDINGS.glob("trial_*"))[0]).frame(0).rgb)
+    assert det.masks.shape[1:] == (300, 300) and len(det.labels) == len(det.scores)
+

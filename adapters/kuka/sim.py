@@ -16,6 +16,7 @@ import pybullet as p
 import pybullet_data
 
 from adapters.kuka.episodes import CUBE
+from adapters.pybullet_client import PybulletClient
 
 COLOUR_RGBA = {"red": (0.9, 0.1, 0.1, 1), "green": (0.1, 0.75, 0.2, 1), "blue": (0.1, 0.3, 0.9, 1),
                "yellow": (0.95, 0.85, 0.1, 1)}
@@ -32,11 +33,11 @@ class SimStats:
     physics_seconds: float = 0.0
 
 
-class KukaScene:
+class KukaScene(PybulletClient):
     """One pybullet client holding the robot and the cubes of an episode."""
 
     def __init__(self, time_step: float = 1.0 / 240.0):
-        self.client = p.connect(p.DIRECT)
+        super().__init__()
         self.time_step = time_step
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self.client)
         p.setGravity(0, 0, -9.81, physicsClientId=self.client)
@@ -50,16 +51,6 @@ class KukaScene:
         self.stats = SimStats()
         self.frames: list[np.ndarray] | None = None  # set to a list to film every ``frame_every`` steps
         self.frame_every = 60
-
-    def close(self) -> None:
-        if p.isConnected(self.client):
-            p.disconnect(self.client)
-
-    def __del__(self):  # pragma: no cover - interpreter shutdown order varies
-        try:
-            self.close()
-        except Exception:
-            pass
 
     # -- scene ---------------------------------------------------------------------------------
     def reset(self, blocks: dict[str, tuple[float, float]]) -> None:

@@ -22,6 +22,7 @@ from scipy import ndimage
 
 from adapters.alfred.geometry import STEP, Pose
 from adapters.alfred.scene import SceneMap
+from adapters.pybullet_client import PybulletClient
 from film_pip.viz import label_colour
 from mapping.camera import Intrinsics, camera_to_world
 from mapping.frame import MapGeometry
@@ -74,7 +75,7 @@ class Box:
     instance: int
 
 
-class ReplicaScene:
+class ReplicaScene(PybulletClient):
     def __init__(self, scene: SceneMap, camera: FilmCamera | None = None, depth_cells: int = 3):
         self.scene, self.camera = scene, camera or FilmCamera()
         self.geometry = film_geometry(scene)
@@ -82,7 +83,7 @@ class ReplicaScene:
         self.object_keys: dict[int, tuple[str, tuple[int, int]]] = {}  # instance -> the SceneMap's (type, cell)
         self.boxes: list[Box] = []
         self._layout(depth_cells)
-        self.client = p.connect(p.DIRECT)
+        super().__init__()
         self._body_instance: dict[int, int] = {}
         self._build()
 
@@ -142,16 +143,6 @@ class ReplicaScene:
             lut[body] = inst
         self._lut = lut
 
-    def close(self) -> None:
-        if p.isConnected(self.client):
-            p.disconnect(self.client)
-
-    def __del__(self):  # pragma: no cover - interpreter shutdown order varies
-        try:
-            self.close()
-        except Exception:
-            pass
-
     # -- rendering ---------------------------------------------------------------------------
     def render(self, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """RGB (H, W, 3) uint8, metric depth (H, W) float32 (NaN where nothing was hit) and
@@ -186,7 +177,8 @@ class ReplicaScene:
         topmost = np.zeros((g.size, g.size), np.int64)
         for box in sorted(self.boxes, key=lambda b: b.centre[2] + b.half[2]):
             (x, y, z), (hx, hy, hz) = box.centre, box.half
-            inside = (np.abs(px - x) <= hx) & (np.abs(py - y) <= hy)
+            reach = g.resolution / 2 - 1e-6  # a cell is covered where the box overlaps it at all, as a map marks it
+            inside = (np.abs(px - x) < hx + reach) & (np.abs(py - y) < hy + reach)
             if z - hz <= band[1] and z + hz >= band[0]:
                 obstacle |= inside
             topmost[inside] = box.instance

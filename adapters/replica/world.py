@@ -32,6 +32,16 @@ class MappingConfig(StrictModel):
     max_range: float = Field(5.0, gt=0, description="depth beyond this is not mapped, metres")
 
 
+class DetectorDataConfig(StrictModel):
+    """Where the ``learned`` detector's training frames come from (``film-pip train``, target: world)."""
+
+    recordings: str = Field("runs/replica-seg/recordings", description="recorded once, reused when present")
+    split: Literal["train", "valid_seen", "valid_unseen"] = "train"
+    episodes: int = Field(80, ge=1)
+    max_actions: int | None = Field(30, ge=1, description="only experts of at most this many moves")
+    seed: int = 0
+
+
 class ReplicaWorldConfig(TypedConfig):
     type: Literal["replica"] = "replica"
     recordings: str = Field("tests/data/recordings", description="a recording folder, or a folder of them; "
@@ -41,7 +51,8 @@ class ReplicaWorldConfig(TypedConfig):
     mapping: MappingConfig = Field(default_factory=MappingConfig)
     gif: bool = Field(True, description="write a GIF of frame | map | plan per episode")
     target_min_pixels: int = Field(20, ge=1, description="pixels of the target in a frame that count as 'in view'")
-    alfred_root: str | None = Field(None, description="closed loop: ALFRED data folder; null = ../shared/alfred")
+    alfred_root: str | None = Field(None, description="closed loop and recording: ALFRED data; null = ../shared/alfred")
+    detector_data: DetectorDataConfig = Field(default_factory=DetectorDataConfig)
 
     @field_validator("detector", mode="before")
     @classmethod
@@ -102,6 +113,11 @@ class ReplicaWorld:
             return result, {"id": rec.id, **result["ms_per_step"]}
 
         return evaluate_episodes(items, out / "results.jsonl", play_one, summarize_replay, progress=progress, log=log)
+
+    def train(self, cfg, resume: bool = False, log=print, progress: bool = True) -> Path:
+        """``train.target: world``: train the learned detector (see ``detector_training``)."""
+        from adapters.replica.detector_training import train_detector
+        return train_detector(cfg, resume, log, progress)
 
     def read(self, path: str | Path):
         from adapters.alfred.episodes import read_episodes

@@ -1,0 +1,111 @@
+"""The egocentric pipeline: replayed recordings and the closed-loop agent in replica scenes (issue 4).
+
+    python benchmarks/replica_bench.py replay                     # the shipped recordings, PIP / FMM / noisy depth
+    python benchmarks/replica_bench.py closed-loop --n 60         # live agent vs map level, same episodes
+
+``closed-loop`` draws ``n`` valid_unseen episodes (seeded) from the 20-trajectory sample of
+``alfred_bench.py`` and plays each with PIP and FMM twice: at map level (DESIGN.md 6.3's ray-cast
+view) and live in the replica (rendered frames -> perception -> mapping). Results are appended per
+episode, so a killed run resumes; figures go to ``benchmarks/results/replica-*.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from alfred_bench import EPISODES, episode_file  # noqa: E402
+from compile_bench import RESULTS, machine  # noqa: E402
+from film_pip import registry  # noqa: E402
+from film_pip.config import load_config  # noqa: E402
+from film_pip.planners import build_planner  # noqa: E402
+
+CLOSED_LOOP_ROWS = {
+    "PIP, map level": ("configs/alfred-nav-pip.yaml", []),
+    "FMM, map level": ("configs/alfred-nav-fmm.yaml", []),
+    "PIP, closed loop in the replica": ("configs/replica-pip.yaml", []),
+    "FMM, closed loop in the replica": ("configs/replica-fmm.yaml", []),
+}
+REPLAY_ROWS = {
+    "PIP, replay perception": ("configs/replay-pip.yaml", []),
+    "FMM, replay perception": ("configs/replay-fmm.yaml", []),
+    "PIP, noisy depth (sigma 5 %, 2 % dropout)": (
+        "configs/replay-pip.yaml", ["world.depth.type=noisy", "world.depth.sigma=0.05", "world.depth.dropout=0.02"]),
+}
+
+
+def slug(name: str) -> str:
+    return "".join(ch if ch.isalnum() else "-" for ch in name.lower()).strip("-").replace("--", "-")
+
+
+def closed_loop(args) -> None:
+    source = episode_file("valid_unseen", 20, 300)
+    lines = [line for line in source.read_text().splitlines() if line.strip()]
+    picked = sorted(random.Random(args.seed).sample(range(len(lines)), min(args.n, len(lines))))
+    eps = EPISODES / f"replica-valid_unseen-n{args.n}-seed{args.seed}.jsonl"
+    eps.write_text("".join(lines[i] + "\n" for i in picked))
+    rows = {}
+    for name, (config, overrides) in CLOSED_LOOP_ROWS.items():
+        if args.rows and not any(r.lower() in name.lower() for r in args.rows):
+            continue
+        cfg = load_config(ROOT / config, overrides)
+        world = registry.worlds.get(cfg.world.type)(cfg.world)
+        out = RESULTS / "runs" / f"replica-n{args.n}-seed{args.seed}-{slug(name)}.jsonl"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        started = time.perf_counter()
+        summary = world.evaluate(build_planner(cfg.planner), world.read(eps), output=out, progress=True)
+        summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+        summary["command"] = f"film-pip eval {config} --episodes {eps.relative_to(ROOT)} --output {out.name}"
+        rows[name] = summary
+        print(name, json.dumps({k: summary.get(k) for k in ("sr", "plw_sr", "collisions", "ms_per_step")}))
+    save(f"replica-closed-loop-n{args.n}-seed{args.seed}.json", rows, {"episodes": str(eps.relative_to(ROOT))})
+
+
+def replay(args) -> None:
+    rows = {}
+    for name, (config, overrides) in REPLAY_ROWS.items():
+        cfg = load_config(ROOT / config, overrides)
+        world = registry.worlds.get(cfg.world.type)(cfg.world)
+        out = RESULTS / "runs" / f"replay-{slug(name)}"
+        for f in ("results.jsonl", "results.metrics.jsonl", "results.summary.json"):
+            (out / f).unlink(missing_ok=True)
+        started = time.perf_counter()
+        summary = world.run(build_planner(cfg.planner), out, progress=False)
+        summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+        summary["command"] = f"film-pip run {config} {' '.join(overrides)}".strip()
+        rows[name] = summary
+        print(name, json.dumps(summary))
+    save("replica-replay.json", rows, {"recordings": "tests/data/recordings"})
+
+
+def save(filename: str, rows: dict, extra: dict) -> None:
+    path = RESULTS / filename
+    old = json.loads(path.read_text())["rows"] if path.is_file() else {}
+    path.write_text(json.dumps({"machine": machine(), **extra, "rows": {**old, **rows}}, indent=2))
+    print(f"wrote {path}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("closed-loop")
+    s.add_argument("--n", type=int, default=60)
+    s.add_argument("--seed", type=int, default=400)
+    s.add_argument("--rows", nargs="*", default=None, help="substrings of row names to run")
+    s.set_defaults(fn=closed_loop)
+    s = sub.add_parser("replay")
+    s.set_defaults(fn=replay)
+    args = parser.parse_args()
+    args.fn(args)
+
+
+if __name__ == "__main__":
+    main()

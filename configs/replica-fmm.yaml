@@ -1,0 +1,20 @@
+# The full agent live in pybullet replicas of ALFRED floor plans (DESIGN.md 2, 6.4): render -> perceive ->
+# map -> plan (FILM's Fast Marching) -> act, replanning on the fly, under the map-level rules of DESIGN.md 6.3.
+#   film-pip episodes alfred --split valid_unseen > vu.jsonl
+#   film-pip eval configs/replica-fmm.yaml --episodes vu.jsonl --output res.jsonl
+# The baseline of configs/replica-pip.yaml: the same world, perception and mapping, only the planner differs.
+world:
+  type: replica
+  alfred_root: null  # ../shared/alfred beside the checkout
+  detector:
+    type: replay  # ground-truth segmentation of the recording (FILM's GT perception setting)
+  depth:
+    type: sensor
+  mapping:
+    band: [0.15, 1.8]
+    voxel: 0.025
+    max_range: 5.0
+planner:
+  type: film_fmm  # FILM's own Fast Marching on the 240 x 240 map, with FILM's random exploration goals
+  exploration: random
+  random_goal_every: 25

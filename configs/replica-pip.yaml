@@ -1,0 +1,21 @@
+# The full agent live in pybullet replicas of ALFRED floor plans (DESIGN.md 2, 6.4): render -> perceive ->
+# map -> plan (PIP in the FILM slot) -> act, replanning on the fly, under the map-level rules of DESIGN.md 6.3.
+#   film-pip episodes alfred --split valid_unseen > vu.jsonl
+#   film-pip eval configs/replica-pip.yaml --episodes vu.jsonl --output res.jsonl
+# configs/replica-fmm.yaml is the same agent with FILM's Fast Marching.
+world:
+  type: replica
+  alfred_root: null  # ../shared/alfred beside the checkout
+  detector:
+    type: replay  # ground-truth segmentation of the recording (FILM's GT perception setting)
+  depth:
+    type: sensor
+  mapping:
+    band: [0.15, 1.8]
+    voxel: 0.025
+    max_range: 5.0
+planner:
+  type: pip
+  checkpoint: builtin:alfred-nav
+  num_inference_steps: 5
+  scheduler: ddim
