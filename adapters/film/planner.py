@@ -32,6 +32,7 @@ from adapters.film.conventions import (ROTATE_LEFT, STOP, face_then_stop, pose_t
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.arrival import chosen_instance, fine_centre, frontier_leg, last_leg
 from film_pip.planners.base import Planner, build_planner
+from mapping.canvas import pool_max as mapping_pool_max
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
 
 POOL = 5  # 5 cm FILM cells per 25 cm canvas cell
@@ -49,9 +50,7 @@ def instruction_of(episode_info: dict) -> str:
 
 
 def pool_max(a: np.ndarray, k: int = POOL) -> np.ndarray:
-    h, w = a.shape[-2] // k, a.shape[-1] // k
-    a = a[..., : h * k, : w * k]
-    return a.reshape(*a.shape[:-2], h, k, w, k).max(axis=(-3, -1))
+    return mapping_pool_max(a, k)
 
 
 def canvas_request(inputs: dict, categories: list[str], instruction: str,

@@ -15,9 +15,10 @@ import numpy as np
 from pydantic import BaseModel
 
 from adapters.alfred.geometry import MapFrame, Pose
+from adapters.replica.scene import film_geometry
 from film_pip import registry
 from film_pip.config import typed_config
-from mapping import Intrinsics, MapGeometry, SemanticMapper, camera_to_world
+from mapping import Intrinsics, SemanticMapper, camera_to_world
 
 FINE = 5  # FILM's 5 cm cells per 25 cm canvas cell
 
@@ -39,7 +40,7 @@ class Pipeline:
         self.frame, self.intrinsics = frame, intrinsics
         self.categories, self.goal_type = list(categories), goal_type
         self.camera_height, self.horizon_deg = camera_height, horizon_deg
-        self.geometry = MapGeometry(frame.size * FINE, 0.25 / FINE, (frame.r0 + 0.5) * 0.25, (frame.c0 - 0.5) * 0.25)
+        self.geometry = film_geometry(frame, FINE)
         self.mapper = SemanticMapper(self.geometry, self.categories, intrinsics, band, voxel, max_range)
         self.seconds: dict[str, float] = defaultdict(float)
         self.steps = 0

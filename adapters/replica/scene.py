@@ -20,7 +20,7 @@ import numpy as np
 import pybullet as p
 from scipy import ndimage
 
-from adapters.alfred.geometry import STEP, Pose
+from adapters.alfred.geometry import STEP, MapFrame, Pose
 from adapters.alfred.scene import SceneMap
 from adapters.pybullet_client import PybulletClient
 from film_pip.viz import label_colour
@@ -62,10 +62,9 @@ class FilmCamera:
         return camera_to_world((pose.x, pose.z, self.height_m), pose.rotation, self.horizon_deg)
 
 
-def film_geometry(scene: SceneMap, fine: int = 5) -> MapGeometry:
-    """FILM's 5 cm map over the scene's 48 x 48 canvas: cell (r, c) covers pixels [5r, 5r + 5)."""
-    f = scene.frame
-    return MapGeometry(f.size * fine, STEP / fine, (f.r0 + 0.5) * STEP, (f.c0 - 0.5) * STEP)
+def film_geometry(frame: MapFrame, fine: int = 5) -> MapGeometry:
+    """FILM's 5 cm map over a 48 x 48 canvas of 25 cm cells: cell (r, c) covers pixels [5r, 5r + 5)."""
+    return MapGeometry(frame.size * fine, STEP / fine, (frame.r0 + 0.5) * STEP, (frame.c0 - 0.5) * STEP)
 
 
 @dataclass
@@ -78,7 +77,7 @@ class Box:
 class ReplicaScene(PybulletClient):
     def __init__(self, scene: SceneMap, camera: FilmCamera | None = None, depth_cells: int = 3):
         self.scene, self.camera = scene, camera or FilmCamera()
-        self.geometry = film_geometry(scene)
+        self.geometry = film_geometry(scene.frame)
         self.instance_labels: dict[int, str] = dict(STUFF)
         self.object_keys: dict[int, tuple[str, tuple[int, int]]] = {}  # instance -> the SceneMap's (type, cell)
         self.boxes: list[Box] = []
