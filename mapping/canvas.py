@@ -14,7 +14,7 @@ from mapping.grid import SemanticGrid
 SPECIAL = ("free", "obstacle", "agent", "unknown")
 
 
-def pool_max(a: np.ndarray, k: int) -> np.ndarray:
+def pool_max(a: np.ndarray, k: int = 5) -> np.ndarray:
     """Max over k x k blocks of the last two axes (a cell holds what any of its pixels holds)."""
     h, w = a.shape[-2] // k, a.shape[-1] // k
     a = a[..., : h * k, : w * k]

@@ -206,3 +206,21 @@ def test_detector_training_runs_resumes_and_exports_a_loadable_checkpoint(tmp_pa
     det = detector(Recording(sorted(RECORDINGS.glob("trial_*"))[0]).frame(0).rgb)
     assert det.masks.shape[1:] == (300, 300) and len(det.labels) == len(det.scores)
 
+
+
+@pytest.mark.skipif(not (Path(__file__).resolve().parents[2] / "shared" / "alfred" / "json_2.1.0").is_dir(),
+                    reason="ALFRED data not beside the checkout")
+def test_closed_loop_plays_live_frames_under_the_map_level_rules(tmp_path):
+    from adapters.alfred.episodes import parse_episode
+
+    line = (Path(__file__).resolve().parents[1] / "benchmarks" / "episodes"
+            / "replica-valid_unseen-n60-seed400.jsonl").read_text().splitlines()[0]
+    episode = parse_episode(line).model_copy(update={"max_steps": 12})
+    cfg = load_config(CONFIGS / "replica-fmm.yaml")
+    world = ReplicaWorld(cfg.world)
+    summary = world.evaluate(build_planner(cfg.planner), [episode], output=tmp_path / "r.jsonl", progress=False)
+    result = json.loads((tmp_path / "r.jsonl").read_text())
+    assert result["id"] == episode.id and len(result["poses"]) == result["steps"] + 1 <= 13
+    assert summary["episodes"] == 1 and set(summary["ms_per_step"]) == {"render", "perception", "mapping", "planning"}
+    assert summary["ms_per_step"]["render"] > 0 and summary["ms_per_step"]["mapping"] > 0
+    assert json.loads((tmp_path / "r.summary.json").read_text())["ms_per_step"] == summary["ms_per_step"]

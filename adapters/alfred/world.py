@@ -129,7 +129,11 @@ class AlfredNavWorld:
             return result, {"id": ep.id, "expert_steps": len(ep.expert_actions) + 1,
                             "final_distance_m": round(task.distance_to_target(), 3), **stats}
 
-        return evaluate_episodes(items, output, play_one, summarize, progress=progress, log=log)
+        return evaluate_episodes(items, output, play_one, self.summarize, progress=progress, log=log)
+
+    @staticmethod
+    def summarize(results: Path, metrics: Path) -> dict:
+        return summarize(results, metrics)
 
 
 def summarize(results: Path, metrics: Path) -> dict:

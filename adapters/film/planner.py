@@ -32,7 +32,7 @@ from adapters.film.conventions import (ROTATE_LEFT, STOP, face_then_stop, pose_t
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.arrival import chosen_instance, fine_centre, frontier_leg, last_leg
 from film_pip.planners.base import Planner, build_planner
-from mapping.canvas import pool_max as mapping_pool_max
+from mapping.canvas import pool_max
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
 
 POOL = 5  # 5 cm FILM cells per 25 cm canvas cell
@@ -47,10 +47,6 @@ def instruction_of(episode_info: dict) -> str:
     """What a language-conditioned backend reads: the subgoal's instruction, the task as context."""
     parts = [str(episode_info.get(k, "")).strip() for k in ("instruction", "task_desc")]
     return " ".join(p for p in parts if p)
-
-
-def pool_max(a: np.ndarray, k: int = POOL) -> np.ndarray:
-    return mapping_pool_max(a, k)
 
 
 def canvas_request(inputs: dict, categories: list[str], instruction: str,

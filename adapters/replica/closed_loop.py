@@ -17,8 +17,9 @@ from adapters.alfred.scene import SceneMap
 from adapters.alfred.task import AlfredNavTask
 from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
 from adapters.alfred.world import summarize as summarize_nav
-from adapters.replica.pipeline import Pipeline
+from adapters.replica.pipeline import FINE, Pipeline
 from adapters.replica.scene import FilmCamera, ReplicaScene
+from mapping.canvas import pool_max
 
 
 class ReplicaNavTask(AlfredNavTask):
@@ -36,7 +37,7 @@ class ReplicaNavTask(AlfredNavTask):
         rgb, depth, seg = self.replica.render(self.pose)
         self.render_seconds += time.perf_counter() - started
         self._inputs = self.pipeline.step(rgb, depth, self.pose, seg=seg, instance_labels=self.replica.instance_labels)
-        self.observed = self.pipeline.mapper.grid.explored[2::5, 2::5].copy()  # cells seen, for pictures
+        self.observed = pool_max(self.pipeline.mapper.grid.explored, FINE)  # canvas cells seen, for pictures
 
     def planner_inputs(self, categories: list[str]) -> dict:
         return self._inputs
@@ -45,9 +46,10 @@ class ReplicaNavTask(AlfredNavTask):
 class ReplicaNavWorld(AlfredNavWorld):
     """ALFRED navigation where every frame is rendered and mapped (``world.type: replica`` eval)."""
 
-    def __init__(self, replica_config):
+    def __init__(self, replica_config, detector, depth_source):
         super().__init__(AlfredNavWorldConfig(alfred_root=replica_config.alfred_root, observability="partial"))
         self.replica_config = replica_config
+        self.detector, self.depth_source = detector, depth_source  # built once, shared by every episode
         self.camera = FilmCamera()
         self._replica: tuple[str, ReplicaScene] | None = None  # one live pybullet scene at a time
 
@@ -60,12 +62,9 @@ class ReplicaNavWorld(AlfredNavWorld):
         return self._replica[1]
 
     def make_task(self, episode: AlfredEpisode) -> ReplicaNavTask:
-        from adapters.replica.world import ReplicaWorld
-
         scene, replica = self.scene(episode), self.replica(episode)
-        detector, depth = ReplicaWorld(self.replica_config).modules()
         cam = self.camera
-        pipeline = Pipeline(detector, depth, scene.frame, cam.intrinsics, scene.object_types(), episode.target.type,
+        pipeline = Pipeline(self.detector, self.depth_source, scene.frame, cam.intrinsics, scene.object_types(), episode.target.type,
                             cam.height_m, cam.horizon_deg, **self.replica_config.mapping.model_dump())
         return ReplicaNavTask(episode, scene, replica, pipeline)
 
@@ -75,6 +74,10 @@ class ReplicaNavWorld(AlfredNavWorld):
             stats["render_seconds"] = round(task.render_seconds, 4)
             stats.update({f"{k}_seconds": round(v, 4) for k, v in task.pipeline.seconds.items()})
         return task, stats
+
+    @staticmethod
+    def summarize(results: Path, metrics: Path) -> dict:
+        return summarize_closed_loop(results, metrics)
 
 
 def summarize_closed_loop(results: Path, metrics: Path) -> dict:
@@ -93,9 +96,5 @@ def summarize_closed_loop(results: Path, metrics: Path) -> dict:
 
 
 def evaluate_closed_loop(world, planner, items, *, output, progress: bool = True, log=None) -> dict:
-    nav = ReplicaNavWorld(world.config)
-    summary = nav.evaluate(planner, items, output=output, progress=progress, log=log)
-    out = Path(output)
-    summary.update(summarize_closed_loop(out, out.with_suffix(".metrics.jsonl")))
-    out.with_suffix(".summary.json").write_text(json.dumps(summary, indent=2))
-    return summary
+    nav = ReplicaNavWorld(world.config, *world.modules())
+    return nav.evaluate(planner, items, output=output, progress=progress, log=log)

@@ -115,8 +115,7 @@ def train_detector(cfg, resume: bool = False, log=print, progress: bool = True) 
                         "wall_seconds": wall + time.perf_counter() - started}, state_path)
     wall += time.perf_counter() - started
     final = save_segnet(model, classes, WIDTH, out / "final")
-    held_out = [f for f in find_recordings(resolve(wc.recordings))]
-    h_rgb, h_labels, _ = frames_and_labels(held_out, classes)
+    h_rgb, h_labels, _ = frames_and_labels(find_recordings(resolve(wc.recordings)), classes)
     scores = {"train_wall_seconds": round(wall, 1), "frames": len(rgb),
               "held_out_pixel": pixel_iou(model, h_rgb, h_labels, classes)}
     log_file.write(json.dumps({"final": scores}) + "\n")

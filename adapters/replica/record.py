@@ -26,10 +26,7 @@ def target_instance(replica: ReplicaScene, episode: AlfredEpisode) -> int | None
     """The instance id of the episode's target object in the replica."""
     t = episode.target
     key = (t.type, replica.scene.frame.cell_of(t.position.x, t.position.z))
-    for inst, label in replica.instance_labels.items():
-        if label == t.type and replica.object_keys.get(inst) == key:
-            return inst
-    return None
+    return next((inst for inst, k in replica.object_keys.items() if k == key), None)
 
 
 def record_episode(episode: AlfredEpisode, scene: SceneMap, out: Path, camera: FilmCamera | None = None,

@@ -63,7 +63,7 @@ def replay(recording: Recording, detector, depth_source, slot: FILMPlanner, gif:
             frames.append(panel(fr.rgb, img, f"{fr.index}: planner {action} / expert {meta['actions'][fr.index]}"))
     truth = recording.true_map()
     scores = map_scores(pipe.mapper.grid, pipe.categories, *truth) if truth is not None else {}
-    target_cell = MapFrame(**meta["scene"]["map_frame"]).cell_of(target["position"]["x"], target["position"]["z"])
+    target_cell = pipe.frame.cell_of(target["position"]["x"], target["position"]["z"])
     expert = meta["actions"]
     result = {
         "id": recording.id, "frames": len(recording), **scores,
