@@ -26,8 +26,8 @@ planner:
 train:
   target: world
   output_dir: runs/replica-seg
-  max_steps: 800
-  batch_size: 8
+  max_steps: 2500
+  batch_size: 12
   learning_rate: 0.003
   checkpoint_every: 250
   log_every: 25

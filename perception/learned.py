@@ -25,8 +25,10 @@ STUFF = ("background", "floor", "wall", "furniture")
 
 
 def _block(cin: int, cout: int, stride: int = 1, dilation: int = 1) -> nn.Sequential:
+    # GroupNorm, not BatchNorm: running statistics gathered on small training crops wrecked eval mode
+    # (measured: 95 % pixel accuracy in train mode, 38 % in eval mode on held-out frames)
     return nn.Sequential(nn.Conv2d(cin, cout, 3, stride, padding=dilation, dilation=dilation),
-                         nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+                         nn.GroupNorm(8, cout), nn.ReLU(inplace=True))
 
 
 class SegNet(nn.Module):
@@ -35,7 +37,7 @@ class SegNet(nn.Module):
     def __init__(self, num_classes: int, width: int = 32):
         super().__init__()
         w = width
-        self.stem = _block(3, w)
+        self.stem = _block(6, w)
         self.down1 = _block(w, w, stride=2)
         self.down2 = _block(w, 2 * w, stride=2)
         self.context = nn.Sequential(_block(2 * w, 2 * w, dilation=2), _block(2 * w, 2 * w, dilation=4))
@@ -45,7 +47,10 @@ class SegNet(nn.Module):
 
     def forward(self, rgb: torch.Tensor) -> torch.Tensor:
         """(B, 3, H, W) floats in [0, 1] -> (B, classes, H, W) logits."""
-        s0 = self.stem(rgb)
+        # chromaticity beside the colour: a face's shading scales its RGB but keeps its ratios, and the
+        # replica tells classes apart by colour
+        chroma = rgb / rgb.sum(1, keepdim=True).clamp_min(1e-3)
+        s0 = self.stem(torch.cat([rgb, chroma], 1))
         s1 = self.down1(s0)
         x = self.context(self.down2(s1))
         x = nn.functional.interpolate(x, size=s1.shape[-2:], mode="bilinear", align_corners=False)

@@ -3,7 +3,8 @@
 1. Record ``world.detector_data.episodes`` train-split episodes (once; reused when present).
 2. Each frame's instance ids become class ids over a vocabulary of the stuff classes plus every
    object type in those recordings.
-3. Train ``SegNet`` with class-balanced cross-entropy on random crops; checkpoint every
+3. Train ``SegNet`` with class-balanced cross-entropy on crops (most centred on an object), a
+   cosine learning-rate schedule; checkpoint every
    ``train.checkpoint_every`` steps (``--resume`` continues from the last one); export fp16
    safetensors to ``<output_dir>/final``, then report pixel IoU on the shipped valid_unseen recordings.
 """
@@ -40,6 +41,25 @@ def frames_and_labels(folders: list[Path], classes: list[str] | None = None):
             rgbs.append(fr.rgb)
             maps.append(lut[np.clip(fr.seg, 0, len(lut) - 1)])
     return np.stack(rgbs), np.stack(maps), classes
+
+
+def crops(rgb: np.ndarray, labels: np.ndarray, objects: np.ndarray, n: int, size: int, rng,
+          on_object: float = 0.75) -> tuple[torch.Tensor, torch.Tensor]:
+    """n random size x size crops (B, 3, size, size) floats and their class maps; a share
+    ``on_object`` of them centred on a random object pixel."""
+    h, w = rgb.shape[1:3]
+    xs, ys = [], []
+    for _ in range(n):
+        if len(objects) and rng.random() < on_object:
+            k, r, c = objects[rng.integers(len(objects))]
+            r0 = int(np.clip(r - size // 2 + rng.integers(-size // 4, size // 4 + 1), 0, h - size))
+            c0 = int(np.clip(c - size // 2 + rng.integers(-size // 4, size // 4 + 1), 0, w - size))
+        else:
+            k, r0, c0 = rng.integers(len(rgb)), rng.integers(h - size + 1), rng.integers(w - size + 1)
+        xs.append(rgb[k, r0:r0 + size, c0:c0 + size])
+        ys.append(labels[k, r0:r0 + size, c0:c0 + size])
+    x = torch.from_numpy(np.stack(xs)).permute(0, 3, 1, 2).float() / 255.0
+    return x, torch.from_numpy(np.stack(ys))
 
 
 def pixel_iou(model: SegNet, rgb: np.ndarray, labels: np.ndarray, classes: list[str]) -> dict:
@@ -83,35 +103,38 @@ def train_detector(cfg, resume: bool = False, log=print, progress: bool = True) 
     weight = weight / weight[freq > 0].mean()
     model = SegNet(len(classes), WIDTH)
     optimizer = torch.optim.Adam(model.parameters(), lr=tc.learning_rate)
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, tc.max_steps)
+    # objects cover about 1 % of the pixels: most crops are centred on one, the rest are drawn at random
+    objects = np.argwhere(labels >= len(STUFF))
     state_path, start, wall = out / "state.pt", 0, 0.0
     if resume and state_path.is_file():
         state = torch.load(state_path, weights_only=True)
         model.load_state_dict(state["model"])
         optimizer.load_state_dict(state["optimizer"])
+        schedule.load_state_dict(state["schedule"])
         start, wall = int(state["step"]), float(state["wall_seconds"])
         log(f"resumed from {state_path} at step {start}")
     (out / "classes.json").write_text(json.dumps(classes))
     log_file = open(out / "log.jsonl", "a")
-    crop = 128
+    crop = 96
     started = time.perf_counter()
     bar = tqdm(range(start, tc.max_steps), desc="train detector", disable=not progress, dynamic_ncols=True)
     model.train()
     for step in bar:
-        idx = rng.integers(0, len(rgb), tc.batch_size)
-        ys, xs = rng.integers(0, rgb.shape[1] - crop + 1, 2)
-        x = torch.from_numpy(rgb[idx, ys:ys + crop, xs:xs + crop]).permute(0, 3, 1, 2).float() / 255.0
-        y = torch.from_numpy(labels[idx, ys:ys + crop, xs:xs + crop])
+        x, y = crops(rgb, labels, objects, tc.batch_size, crop, rng)
         loss = torch.nn.functional.cross_entropy(model(x), y, weight=weight)
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()
+        schedule.step()
         bar.set_postfix(loss=f"{loss.item():.3f}")
         done = step + 1
         if done % tc.log_every == 0:
             log_file.write(json.dumps({"step": done, "loss": round(loss.item(), 4)}) + "\n")
             log_file.flush()
         if done % tc.checkpoint_every == 0 or done == tc.max_steps:
-            torch.save({"model": model.state_dict(), "optimizer": optimizer.state_dict(), "step": done,
+            torch.save({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
+                        "schedule": schedule.state_dict(), "step": done,
                         "wall_seconds": wall + time.perf_counter() - started}, state_path)
     wall += time.perf_counter() - started
     final = save_segnet(model, classes, WIDTH, out / "final")
