@@ -1,6 +1,6 @@
 # The replica's learned detector (issue 4): a small segmentation network trained on recorded replica
 # frames of the ALFRED train split, to ship as builtin:replica-seg (perception/checkpoints/replica-seg; not
-# shipped yet: 800 steps gave a held-out object pixel mIoU of 0.08, see benchmarks/NOTES.md).
+# shipped yet: this recipe reaches a map semantic mIoU of 0.32 against the 0.7 target, see benchmarks/NOTES.md).
 #   film-pip train configs/detector-learned.yaml           (records its frames first; needs ../shared/alfred)
 #   film-pip run configs/detector-learned.yaml world.detector.checkpoint=runs/replica-seg/final
 world:
