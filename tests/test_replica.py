@@ -211,11 +211,12 @@ def test_detector_training_runs_resumes_and_exports_a_loadable_checkpoint(tmp_pa
 @pytest.mark.skipif(not (Path(__file__).resolve().parents[2] / "shared" / "alfred" / "json_2.1.0").is_dir(),
                     reason="ALFRED data not beside the checkout")
 def test_closed_loop_plays_live_frames_under_the_map_level_rules(tmp_path):
-    from adapters.alfred.episodes import parse_episode
+    from adapters.alfred.data import AlfredDataError, iter_trajectories
+    from adapters.alfred.episodes import EpisodeError, build_episodes
 
-    line = (Path(__file__).resolve().parents[1] / "benchmarks" / "episodes"
-            / "replica-valid_unseen-n60-seed400.jsonl").read_text().splitlines()[0]
-    episode = parse_episode(line).model_copy(update={"max_steps": 12})
+    traj = next(t for t in iter_trajectories("valid_unseen", limit=1) if not isinstance(t, AlfredDataError))
+    episode = next(e for e in build_episodes(traj) if not isinstance(e, EpisodeError))
+    episode = episode.model_copy(update={"max_steps": 12})
     cfg = load_config(CONFIGS / "replica-fmm.yaml")
     world = ReplicaWorld(cfg.world)
     summary = world.evaluate(build_planner(cfg.planner), [episode], output=tmp_path / "r.jsonl", progress=False)
