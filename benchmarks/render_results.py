@@ -167,7 +167,7 @@ def replica_tables() -> list[str]:
         out += [f"## The egocentric pipeline: closed loop in replica scenes ({path.stem.split('-', 3)[-1]})", "",
                 f"Episodes: `{cl['episodes']}` (valid_unseen, drawn from the 20-trajectory sample) · command: "
                 f"`python benchmarks/replica_bench.py closed-loop --n {path.stem.split('-n')[-1].split('-')[0]}` · machine: "
-                f"{cl['machine']}, two rows at a time on the 2 cores", "",
+                f"{cl['machine']}, two rows at a time on the 2 cores, with a training job beside them", "",
                 "The same episodes and rules at map level (DESIGN.md 6.3's ray-cast view) and live in the replica "
                 "(render -> replay perception -> open3d mapping -> the FILM slot). ms per step of each stage.", "",
                 "| row | SR | PLW-SR | collisions | steps | ms / step: render, perception, mapping, planning |",

@@ -126,12 +126,20 @@ class PIPModelSection(StrictModel):
     canvas_scale: float | None = Field(
         None, description="multiplier on the label embeddings; null = sqrt(C), unit RMS per cell"
     )
+    token_scale: float = Field(
+        1.0, gt=0, description="multiplier on the instruction's token embeddings; one-hot tokens have unit "
+        "norm, so sqrt(vocabulary size) puts them on the canvas' unit RMS per channel"
+    )
+    text_film: bool = Field(
+        False, description="also scale and shift every ResNet block by the instruction's mean token "
+        "(diffusers' projection class embedding with scale_shift): a multiplicative path that binds roles"
+    )
 
 
 class ExperimentConfig(StrictModel):
     world: TypedConfig
     planner: TypedConfig
-    text_encoder: TypedConfig = Field(default_factory=lambda: TypedConfig(type="minilm"))
+    text_encoder: TypedConfig = Field(default_factory=lambda: {"type": "minilm"}, validate_default=True)
     model: PIPModelSection = Field(default_factory=PIPModelSection)
     train: TrainConfig = Field(default_factory=TrainConfig)
     data: DataConfig = Field(default_factory=DataConfig)
@@ -254,4 +262,6 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
 
 
 def dump_config(cfg: ExperimentConfig) -> str:
-    return yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)
+    # serialize_as_any: the typed sections (world, planner, text encoder) are subclasses of the field's
+    # declared type; without it only their ``type`` would be written
+    return yaml.safe_dump(cfg.model_dump(mode="json", serialize_as_any=True), sort_keys=False)

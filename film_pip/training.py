@@ -53,9 +53,8 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
     canvas = pipe.encode_canvas(labels)
     texts = [dataset.instructions[i] for i in dataset.instruction_ids[idx.numpy()]]
     tokens, mask = pipe.encode_instructions(texts)
-    spatial, tokens, mask = pipe.condition(canvas, tokens.to(device), mask.to(device))
-    pred = pipe.unet(pipe.denoise_step_input(spatial, noisy), t, encoder_hidden_states=tokens,
-                     encoder_attention_mask=mask).sample
+    spatial, cond = pipe.condition(canvas, tokens.to(device), mask.to(device))
+    pred = pipe.unet(pipe.denoise_step_input(spatial, noisy), t, **cond).sample
     kind = sched.config.prediction_type
     target = {"sample": x0, "epsilon": noise}.get(kind)
     if target is None:

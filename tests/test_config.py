@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from film_pip.config import ConfigError, load_config
+from film_pip.config import ConfigError, dump_config, load_config
 
 CONFIGS_DIR = Path(__file__).resolve().parent.parent / "configs"
 CONFIGS = sorted(CONFIGS_DIR.glob("*.yaml"))
@@ -59,3 +59,14 @@ def test_overrides_are_typed_and_swap_backend():
 def test_malformed_override():
     with pytest.raises(ConfigError, match="key=value"):
         load_config(CONFIGS_DIR / "compile-mo1g.yaml", ["planner.type"])
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.name)
+def test_dumped_config_keeps_every_typed_section(path, tmp_path):
+    """A run folder's config.yaml must reproduce the run: world, planner and text-encoder fields too."""
+    cfg = load_config(path)
+    (tmp_path / "config.yaml").write_text(dump_config(cfg))
+    again = load_config(tmp_path / "config.yaml")
+    for section in ("world", "planner", "text_encoder"):
+        assert getattr(again, section).model_dump() == getattr(cfg, section).model_dump(), section
+    assert again.model_dump(serialize_as_any=True) == cfg.model_dump(serialize_as_any=True)

@@ -137,6 +137,33 @@ def test_canvas_projection_trains_saves_and_reloads(tmp_path, onehot_encoder, ti
     torch.testing.assert_close(a, b)
 
 
+def test_text_film_conditions_every_resnet_and_round_trips(tmp_path, onehot_encoder, tiny_data):
+    from tests.conftest import TINY_MODEL
+
+    cfg = PIPModelSection(**{**TINY_MODEL, "text_film": True})
+    pipe = _pipe(cfg, onehot_encoder, tiny_data)
+    assert pipe.unet.config.class_embed_type == "projection"
+    assert pipe.unet.config.resnet_time_scale_shift == "scale_shift"
+    loss = diffusion_loss(pipe, tiny_data, torch.arange(4), torch.Generator().manual_seed(0), 4.0,
+                          torch.device("cpu"))
+    loss.backward()
+    assert pipe.unet.class_embedding.linear_1.weight.grad.abs().sum() > 0
+    seen = []
+    pipe.unet.class_embedding.register_forward_hook(lambda m, args, out: seen.append(args[0].clone()))
+    ids = torch.from_numpy(tiny_data.labels[:2].astype("int64"))
+    pipe(ids, ["apple", "apple carrot"], num_inference_steps=1)
+    # the masked mean of the tokens: one word, then the average of two
+    torch.testing.assert_close(seen[0][0], onehot_encoder.embed_text(["apple"])[0][0, 0])
+    two = onehot_encoder.embed_text(["apple carrot"])[0][0]
+    assert two.shape[0] == 2
+    torch.testing.assert_close(seen[0][1], two.mean(0))
+    pipe.save_pretrained(tmp_path / "ckpt")
+    loaded = PIPPipeline.from_pretrained(tmp_path / "ckpt")
+    a, _ = pipe(ids, ["Go to the apple."] * 2, num_inference_steps=2, generator=torch.Generator().manual_seed(1))
+    b, _ = loaded(ids, ["Go to the apple."] * 2, num_inference_steps=2, generator=torch.Generator().manual_seed(1))
+    torch.testing.assert_close(a, b)
+
+
 def test_offpath_states_are_labelled_from_where_the_agent_stands():
     from film_pip.grid import bfs_distances
 

@@ -77,7 +77,11 @@ def read_plan(path_map: np.ndarray, goal_map: np.ndarray | None,
     cube goes on the plane there). The pick is the other top cube under the most path paint."""
     tops = top_cubes(blocks)
     target = goal_map if goal_map is not None else path_map
-    score = lambda m, n: float(np.mean([m[c] for c in footprint(*blocks[n][:2])]))  # noqa: E731
+
+    def score(m: np.ndarray, n: str) -> float:  # a cube pushed off the canvas has no cells: no paint
+        cells = footprint(*blocks[n][:2])
+        return float(np.mean([m[c] for c in cells])) if cells else 0.0
+
     ranked = sorted(tops, key=lambda n: score(target, n), reverse=True)
     if goal_map is None:  # without a goal channel: the two most painted cubes, the more painted picked
         ranked = ranked[1:] + ranked[:1]

@@ -1,10 +1,11 @@
 """A pybullet replica of an ALFRED floor plan (DESIGN.md 6.4), rendered by FILM's camera.
 
 - Floor: a slab with its top at Z = 0 (THOR's floor, y = 0).
-- Cells that are not free: boxes. A non-free cell next to free space that holds an object (or
-  touches one) is furniture, counter height or lower so that the objects on it show; the others
-  are room-height walls. Non-free cells more than ``depth_cells`` away from free space are never
-  seen and get no box.
+- Cells that are not free: boxes, up to ``depth_cells`` (4, the map level's 1 m of sight into
+  non-free space) from free space; deeper cells are never seen and get no box. A non-free cell
+  that holds an object (or touches one) is furniture, counter height or lower so that the objects
+  on it show; the others are room-height walls. ALFRED's reachable grid keeps the agent's radius
+  off the furniture, so a counter's front objects often lie three or four cells from free space.
 - Objects: labelled, coloured cubes at their ALFRED positions and heights; receptacles (counters,
   tables, sinks, ...) are larger than small objects.
 
@@ -75,7 +76,7 @@ class Box:
 
 
 class ReplicaScene(PybulletClient):
-    def __init__(self, scene: SceneMap, camera: FilmCamera | None = None, depth_cells: int = 3):
+    def __init__(self, scene: SceneMap, camera: FilmCamera | None = None, depth_cells: int = 4):
         self.scene, self.camera = scene, camera or FilmCamera()
         self.geometry = film_geometry(scene.frame)
         self.instance_labels: dict[int, str] = dict(STUFF)
@@ -95,9 +96,8 @@ class ReplicaScene(PybulletClient):
         free = self.scene.free
         size = free.shape[0]
         near_free = ndimage.binary_dilation(free, np.ones((2 * depth_cells + 1,) * 2, bool)) & ~free
-        beside_free = ndimage.binary_dilation(free, np.ones((5, 5), bool)) & ~free
         objects = sorted(self.scene.positions.items())
-        # furniture: non-free cells beside free space that hold an object or touch one. Its top sits
+        # furniture: non-free cells that hold an object or touch one. Its top sits
         # just under the lowest small object standing on it between 0.3 and 1.2 m (what lies lower
         # is inside a drawer or cabinet and stays hidden), else at counter height.
         holds = np.zeros(free.shape, bool)
@@ -106,7 +106,7 @@ class ReplicaScene(PybulletClient):
             holds[cell] = True
             if kind not in RECEPTACLES and 0.3 <= y <= 1.2:
                 top[cell] = min(top[cell], max(y - SMALL / 2.0 - 0.01, 0.3))
-        furniture = beside_free & ndimage.binary_dilation(holds, np.ones((3, 3), bool))
+        furniture = near_free & ndimage.binary_dilation(holds, np.ones((3, 3), bool))
         for r, c in zip(*np.nonzero(near_free)):
             height = float(top[r, c]) if furniture[r, c] else WALL_HEIGHT
             x, y = self._cell_xy(r, c)

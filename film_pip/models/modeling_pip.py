@@ -3,7 +3,8 @@
 The canvas (H x W x C label embeddings) is the known part of the image. It is concatenated to the
 noisy plan as input channels and never denoised: the UNet sees C + 2 channels and predicts the 2
 plan channels (path, goal), so nothing can overwrite the map. The instruction's token embeddings
-condition every CrossAttn block.
+condition every CrossAttn block and, with ``model.text_film``, their mean also scales and shifts
+every ResNet block (added to the timestep embedding).
 """
 
 from __future__ import annotations
@@ -33,6 +34,11 @@ def build_unet(model_cfg: PIPModelSection, label_dim: int, token_dim: int,
     kwargs = {}
     if cross_dim != token_dim:  # the paper maps L x 512 CLIP tokens to L x 1024
         kwargs = {"encoder_hid_dim": token_dim, "encoder_hid_dim_type": "text_proj"}
+    if model_cfg.text_film:
+        # Cross-attention over one or two tokens adds the same vector at every cell; which cube is
+        # picked and which receives it needs (cell label) x (instruction) products, which a scale does.
+        kwargs.update(class_embed_type="projection", projection_class_embeddings_input_dim=token_dim,
+                      resnet_time_scale_shift="scale_shift")
     return UNet2DConditionModel(
         sample_size=sample_size,
         in_channels=in_ch,

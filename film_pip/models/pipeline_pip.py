@@ -140,15 +140,25 @@ class PIPPipeline:
             mask[i, : e.shape[0]] = True
         return out, mask
 
-    def condition(self, canvas: torch.Tensor, tokens: torch.Tensor, mask: torch.Tensor):
-        """Returns (spatial conditioning or None, tokens, mask) for the UNet."""
+    def condition(self, canvas: torch.Tensor, tokens: torch.Tensor,
+                  mask: torch.Tensor) -> tuple[torch.Tensor | None, dict[str, torch.Tensor]]:
+        """(spatial conditioning or None, the UNet's conditioning arguments): the tokens (plus the
+        map token in the 'PIP - o' ablation) and, with ``model.text_film``, the instruction's mean
+        token as the class embedding."""
+        tokens = tokens * self.model_cfg.token_scale
+        kwargs = {"encoder_hidden_states": tokens, "encoder_attention_mask": mask}
+        if self.model_cfg.text_film:
+            m = mask.to(tokens.dtype).unsqueeze(-1)
+            kwargs["class_labels"] = (tokens * m).sum(1) / m.sum(1).clamp(min=1.0)
         if self.map_encoder is None:
-            return canvas, tokens, mask
+            return canvas, kwargs
         map_token = self.map_encoder(canvas)
         if map_token.shape[-1] != tokens.shape[-1]:
             raise ValueError("map_encoder width must match the token width")
         ones = torch.ones(mask.shape[0], 1, dtype=torch.bool, device=mask.device)
-        return None, torch.cat([tokens, map_token], 1), torch.cat([mask, ones], 1)
+        kwargs.update(encoder_hidden_states=torch.cat([tokens, map_token], 1),
+                      encoder_attention_mask=torch.cat([mask, ones], 1))
+        return None, kwargs
 
     def denoise_step_input(self, spatial: torch.Tensor | None, x: torch.Tensor) -> torch.Tensor:
         return x if spatial is None else torch.cat([spatial, x], 1)
@@ -169,7 +179,7 @@ class PIPPipeline:
         label_ids = label_ids.to(device)
         canvas = self.encode_canvas(label_ids).to(dtype)
         tokens, mask = self.encode_instructions(instructions)
-        spatial, tokens, mask = self.condition(canvas, tokens.to(device, dtype), mask.to(device))
+        spatial, cond = self.condition(canvas, tokens.to(device, dtype), mask.to(device))
         b, _, h, w = canvas.shape
         sched.set_timesteps(num_inference_steps, device=device)
         timesteps = sched.timesteps
@@ -187,7 +197,7 @@ class PIPPipeline:
         extra = {"generator": generator} if "generator" in inspect.signature(sched.step).parameters else {}
         for t in timesteps:
             inp = self.denoise_step_input(spatial, sched.scale_model_input(x, t))
-            out = self.unet(inp, t, encoder_hidden_states=tokens, encoder_attention_mask=mask).sample
+            out = self.unet(inp, t, **cond).sample
             x = sched.step(out, t, x, **extra).prev_sample
         return x.clamp(-1, 1).float(), len(timesteps)
 
