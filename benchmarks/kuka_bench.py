@@ -2,6 +2,7 @@
 
     python benchmarks/kuka_bench.py table3 --n 100               # every row, every column
     python benchmarks/kuka_bench.py table3 --n 100 --rows expert  # one row
+    python benchmarks/kuka_bench.py gif                           # docs/kuka-multi-stack.gif, shipped SI planner
 
 Columns: single stack, single rearrange, multi stack, multi rearrange (DESIGN.md 6.2). Episodes
 are written once per column and seed (``benchmarks/episodes/kuka-*.jsonl``); the CI row uses the
@@ -30,12 +31,14 @@ from film_pip.planners import build_planner  # noqa: E402
 EPISODES = ROOT / "benchmarks" / "episodes"
 COLUMNS = [("single", "stack"), ("single", "rearrange"), ("multi", "stack"), ("multi", "rearrange")]
 ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
+    "BC w/ one-hot": ("configs/kuka-bc.yaml", [], "simple"),
     "PIP w/ one-hot": ("configs/kuka-{task}-onehot.yaml", [], "simple"),
     "PIP w/ SI": ("configs/kuka-{task}.yaml", [], "simple"),
     "PIP w/ CI": ("configs/kuka-{task}.yaml", [], "complex"),
     "expert": ("configs/kuka-{task}.yaml", ["planner.type=expert"], "simple"),
 }
 PAPER = {  # Table 3 of the paper: single stack, single rearrange, multi stack, multi rearrange
+    "BC (paper)": (4.0, 20.0, 0.0, 0.0),
     "Diffuser (paper)": (58.7, 57.0, 45.6, 58.9),
     "Decision Diffuser (paper)": (60.2, 67.0, 58.0, 65.5),
     "PIP w/ SI (paper)": (99.5, 99.8, 98.38, 98.85),
@@ -90,6 +93,17 @@ def table3(args) -> None:
             name.write_text(json.dumps(data, indent=2))
 
 
+def gif(args) -> None:
+    """Film one multi-stack episode of the benchmark file with the shipped SI planner."""
+    from adapters.kuka.render import episode_gif
+
+    cfg = load_config(ROOT / "configs/kuka-stack.yaml", ["world.mode=multi"])
+    world = KukaWorld(cfg.world)
+    episode = list(world.read(episode_file("stack", "multi", "simple", 100, args.seed)))[args.index]
+    out, result = episode_gif(world, build_planner(cfg.planner), episode, ROOT / "docs" / "kuka-multi-stack.gif")
+    print(out, json.dumps({k: result[k] for k in ("id", "satisfied", "total")}))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="cmd", required=True)
@@ -98,11 +112,14 @@ def main() -> None:
     s.add_argument("--seed", type=int, default=500)
     s.add_argument("--rows", nargs="*", default=None)
     s.add_argument("--fresh", action="store_true", help="discard a cell's earlier results instead of resuming")
+    s = sub.add_parser("gif")
+    s.add_argument("--seed", type=int, default=500)
+    s.add_argument("--index", type=int, default=0, help="which episode of the multi-stack file")
     args = parser.parse_args()
     import torch
 
     torch.set_num_threads(1)
-    {"table3": table3}[args.cmd](args)
+    {"table3": table3, "gif": gif}[args.cmd](args)
 
 
 if __name__ == "__main__":

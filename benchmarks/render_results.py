@@ -25,7 +25,7 @@ PAPER_T1 = {  # Table 1 of the paper (full ALFRED tasks, so not the same measure
 }
 METRIC_NAMES = {"executed_sr": "executed SR", "path_f1": "path F1", "sr": "SR", "plw_sr": "PLW-SR",
                 "satisfied": "satisfied %"}
-TRAIN_CONFIG = {"alfred-nav": "alfred-nav-pip", "kuka-si": "kuka-stack", "kuka-onehot": "kuka-stack-onehot"}
+TRAIN_CONFIG = {"alfred-nav": "alfred-nav-pip", "kuka-si": "kuka-stack", "kuka-onehot": "kuka-stack-onehot", "kuka-bc": "kuka-bc"}
 PAPER_NAME = {"PIP": "Ours", "PIP - o": "Ours - o", "PIP - g": "Ours - g"}
 
 

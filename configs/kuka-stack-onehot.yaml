@@ -22,12 +22,17 @@ model:
   layers_per_block: 1
   canvas_channels: 16
   prediction_type: sample
+  # the instruction's mean token also scales and shifts every ResNet block: without it (and the
+  # token scale) the plans ignored the instruction after 1500 steps
+  text_film: true
+  # one-hot tokens have unit norm: sqrt(18) puts them at unit RMS per channel, like the canvas
+  token_scale: 4.24
 data:
   episodes: 6000
   seed: 1
 train:
   output_dir: runs/kuka-onehot
-  max_steps: 3000
+  max_steps: 2500
   batch_size: 32
   learning_rate: 0.001
   warmup_steps: 100

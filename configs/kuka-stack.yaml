@@ -21,12 +21,19 @@ model:
   layers_per_block: 1
   canvas_channels: 16
   prediction_type: sample
+  # the instruction's mean token also scales and shifts every ResNet block: without it (and the
+  # token scale) the plans ignored the instruction after 1500 steps
+  text_film: true
+  # the sentences share most of their MiniLM embedding (pooled cosine 0.95 between two colours);
+  # minus the mean training token it is 0.34, and x3 puts the rest at unit RMS, like the canvas
+  token_center: true
+  token_scale: 3.0
 data:
   episodes: 6000
   seed: 1
 train:
   output_dir: runs/kuka-si
-  max_steps: 3000
+  max_steps: 2500
   batch_size: 32
   learning_rate: 0.001
   warmup_steps: 100

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from film_pip import registry
 
@@ -130,10 +130,24 @@ class PIPModelSection(StrictModel):
         1.0, gt=0, description="multiplier on the instruction's token embeddings; one-hot tokens have unit "
         "norm, so sqrt(vocabulary size) puts them on the canvas' unit RMS per channel"
     )
+    token_center: bool = Field(
+        False, description="subtract the mean token of the training instructions (kept in the checkpoint): "
+        "sentences from one template share most of their embedding, and what tells them apart is the rest"
+    )
+    objective: Literal["diffusion", "regression"] = Field(
+        "diffusion", description="'regression' = the BC baseline: the same network maps the canvas and the "
+        "instruction to the plan in one pass, from no noise (needs prediction_type: sample)"
+    )
     text_film: bool = Field(
         False, description="also scale and shift every ResNet block by the instruction's mean token "
         "(diffusers' projection class embedding with scale_shift): a multiplicative path that binds roles"
     )
+
+    @model_validator(mode="after")
+    def _regression_predicts_the_plan(self) -> "PIPModelSection":
+        if self.objective == "regression" and self.prediction_type != "sample":
+            raise ValueError("model.objective: regression predicts the plan itself; set model.prediction_type: sample")
+        return self
 
 
 class ExperimentConfig(StrictModel):

@@ -47,8 +47,12 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
     sched = pipe.scheduler
     x0 = plan_targets(dataset, idx, pipe.plan_channels).to(device)
     noise = torch.randn(x0.shape, generator=generator).to(device)
-    t = torch.randint(0, sched.config.num_train_timesteps, (x0.shape[0],), generator=generator).to(device)
-    noisy = sched.add_noise(x0, noise, t)
+    if pipe.model_cfg.objective == "regression":  # BC: the plan from the canvas alone, in one pass
+        t = torch.full((x0.shape[0],), sched.config.num_train_timesteps - 1, device=device)
+        noisy = torch.zeros_like(x0)
+    else:
+        t = torch.randint(0, sched.config.num_train_timesteps, (x0.shape[0],), generator=generator).to(device)
+        noisy = sched.add_noise(x0, noise, t)
     labels = torch.from_numpy(dataset.labels[idx.numpy()].astype("int64")).to(device)
     canvas = pipe.encode_canvas(labels)
     texts = [dataset.instructions[i] for i in dataset.instruction_ids[idx.numpy()]]
@@ -171,6 +175,8 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
     if tc.init_from:
         init_weights(pipe, tc.init_from, log)
     pipe.encode_instructions(dataset.instructions)  # every distinct instruction, once
+    if cfg.model.token_center:
+        pipe.fit_token_mean(dataset.instructions)
     modules = pipe.trainable_modules()
     params = [p for m in modules for p in m.parameters()]
     optimizer = torch.optim.AdamW(params, lr=tc.learning_rate, weight_decay=tc.weight_decay)

@@ -10,7 +10,7 @@ from adapters.kuka.canvas import SIZE, cell_of, centre_of
 from adapters.kuka.env import KukaEnv
 from adapters.kuka.episodes import CUBE, EpisodeError, generate_episode, parse_episode, read_episodes
 from adapters.kuka.metric import holds, satisfied
-from adapters.kuka.psi import MIN_TIP_Z, pick_and_place
+from adapters.kuka.psi import MIN_TIP_Z, pick_and_place, read_plan
 from adapters.kuka.sim import KukaScene
 from adapters.kuka.task import KukaTask, expert_move
 
@@ -88,6 +88,23 @@ def test_psi_waypoints_stay_over_the_workspace_and_above_the_plane():
             x, y, z = w.xyz
             assert 0.35 <= x <= 0.75 and -0.35 <= y <= 0.35 and z >= MIN_TIP_Z
         assert wps[5].xyz[2] > (height + 1) * CUBE
+
+
+@pytest.mark.filterwarnings("error")  # an empty footprint once gave a mean of an empty slice
+def test_read_plan_takes_roles_from_the_goal_channel():
+    from adapters.kuka.canvas import footprint
+
+    blocks = {"red": (0.45, -0.2, CUBE / 2), "green": (0.6, 0.1, CUBE / 2), "blue": (0.5, 0.2, CUBE / 2),
+              "yellow": (0.9, 0.6, CUBE / 2)}  # yellow was knocked off the canvas: it has no cells
+    path, goal = np.zeros((SIZE, SIZE)), np.zeros((SIZE, SIZE))
+    for c in footprint(*blocks["red"][:2]) + footprint(*blocks["green"][:2])[:1]:
+        path[c] = 1.0
+    for c in footprint(*blocks["green"][:2]):
+        goal[c] = 1.0
+    assert read_plan(path, goal, blocks) == ("red", cell_of(0.6, 0.1))  # red goes onto green
+    goal[:] = 0.0
+    goal[3, 3] = 1.0  # the goal on a free cell: put the cube down there
+    assert read_plan(path, goal, blocks) == ("red", (3, 3))
 
 
 def test_expert_solves_20_random_episodes():

@@ -164,6 +164,42 @@ def test_text_film_conditions_every_resnet_and_round_trips(tmp_path, onehot_enco
     torch.testing.assert_close(a, b)
 
 
+def test_token_center_subtracts_the_training_mean_and_is_saved(tmp_path, onehot_encoder, tiny_data):
+    from tests.conftest import TINY_MODEL
+
+    cfg = PIPModelSection(**{**TINY_MODEL, "token_center": True, "token_scale": 2.0, "text_film": True})
+    pipe = _pipe(cfg, onehot_encoder, tiny_data)
+    pipe.fit_token_mean(["apple", "carrot"])
+    torch.testing.assert_close(pipe.token_mean, onehot_encoder.embed_text(["apple carrot"])[0][0].mean(0))
+    tokens, mask = pipe.encode_instructions(["apple"])
+    _, cond = pipe.condition(torch.zeros(1, 1, 8, 8), tokens, mask)
+    torch.testing.assert_close(cond["encoder_hidden_states"][0, 0], 2.0 * (tokens[0, 0] - pipe.token_mean))
+    pipe.save_pretrained(tmp_path / "ckpt")
+    torch.testing.assert_close(PIPPipeline.from_pretrained(tmp_path / "ckpt").token_mean, pipe.token_mean)
+
+
+def test_regression_objective_is_one_deterministic_pass_and_learns(tiny_model_cfg, onehot_encoder, tiny_data):
+    """The BC baseline: the same network, trained to map the canvas to the plan without noise."""
+    with pytest.raises(ValueError, match="prediction_type: sample"):
+        PIPModelSection(objective="regression", prediction_type="epsilon")
+    cfg = tiny_model_cfg.model_copy(update={"objective": "regression"})
+    pipe = _pipe(cfg, onehot_encoder, tiny_data)
+    ids = torch.from_numpy(tiny_data.labels[:2].astype("int64"))
+    a, calls = pipe(ids, ["Go to the apple."] * 2, num_inference_steps=5, generator=torch.Generator().manual_seed(1))
+    b, _ = pipe(ids, ["Go to the apple."] * 2, num_inference_steps=5, generator=torch.Generator().manual_seed(2))
+    assert calls == 1 and torch.equal(a, b)  # no noise: the seed does not matter
+    opt = torch.optim.AdamW(pipe.unet.parameters(), lr=3e-3)
+    losses = []
+    for step in range(30):
+        loss = diffusion_loss(pipe, tiny_data, torch.arange(16), torch.Generator().manual_seed(step), 4.0,
+                              torch.device("cpu"))
+        loss.backward()
+        opt.step()
+        opt.zero_grad()
+        losses.append(loss.item())
+    assert np.mean(losses[-5:]) < 0.6 * np.mean(losses[:5])
+
+
 def test_offpath_states_are_labelled_from_where_the_agent_stands():
     from film_pip.grid import bfs_distances
 

@@ -53,8 +53,9 @@ class PIPPipeline:
     def __init__(self, unet: UNet2DConditionModel, scheduler: DDIMScheduler, text_encoder: TextEncoder,
                  vocabulary: list[str], model_cfg: PIPModelSection, meta: dict[str, Any] | None = None,
                  map_encoder: MapVectorEncoder | None = None, canvas_scale: float | None = None,
-                 canvas_projection: CanvasProjection | None = None):
+                 canvas_projection: CanvasProjection | None = None, token_mean: list[float] | None = None):
         self.unet = unet
+        self.token_mean = None if token_mean is None else torch.tensor(token_mean, dtype=torch.float32)
         self.canvas_projection = canvas_projection
         self.scheduler = scheduler
         self.text_encoder = text_encoder
@@ -140,11 +141,19 @@ class PIPPipeline:
             mask[i, : e.shape[0]] = True
         return out, mask
 
+    def fit_token_mean(self, instructions: list[str]) -> None:
+        """``model.token_center``: the mean token over the distinct training instructions."""
+        distinct = list(dict.fromkeys(instructions))
+        self.encode_instructions(distinct)  # fills the per-text cache of unpadded tokens
+        self.token_mean = torch.cat([self._instructions[t] for t in distinct]).float().mean(0)
+
     def condition(self, canvas: torch.Tensor, tokens: torch.Tensor,
                   mask: torch.Tensor) -> tuple[torch.Tensor | None, dict[str, torch.Tensor]]:
         """(spatial conditioning or None, the UNet's conditioning arguments): the tokens (plus the
         map token in the 'PIP - o' ablation) and, with ``model.text_film``, the instruction's mean
         token as the class embedding."""
+        if self.model_cfg.token_center and self.token_mean is not None:
+            tokens = (tokens - self.token_mean.to(tokens.device, tokens.dtype)) * mask.unsqueeze(-1)
         tokens = tokens * self.model_cfg.token_scale
         kwargs = {"encoder_hidden_states": tokens, "encoder_attention_mask": mask}
         if self.model_cfg.text_film:
@@ -181,6 +190,11 @@ class PIPPipeline:
         tokens, mask = self.encode_instructions(instructions)
         spatial, cond = self.condition(canvas, tokens.to(device, dtype), mask.to(device))
         b, _, h, w = canvas.shape
+        if self.model_cfg.objective == "regression":  # BC: one pass, no noise, nothing to warm-start
+            t = torch.tensor(self.scheduler.config.num_train_timesteps - 1, device=device)
+            x = torch.zeros((b, self.plan_channels, h, w), device=device, dtype=dtype)
+            out = self.unet(self.denoise_step_input(spatial, x), t, **cond).sample
+            return out.clamp(-1, 1).float(), 1
         sched.set_timesteps(num_inference_steps, device=device)
         timesteps = sched.timesteps
         shape = (b, self.plan_channels, h, w)
@@ -215,6 +229,7 @@ class PIPPipeline:
             "text_encoder": self.text_encoder.spec(),
             "vocabulary": self.vocabulary,
             "canvas_scale": self.canvas_scale,
+            "token_mean": None if self.token_mean is None else self.token_mean.tolist(),
             "model": self.model_cfg.model_dump(mode="json"),
             **self.meta,
         }
@@ -236,9 +251,10 @@ class PIPPipeline:
         scheduler = DDIMScheduler.from_pretrained(path / "scheduler")
         vocab = info.pop("vocabulary")
         scale = info.pop("canvas_scale")
+        token_mean = info.pop("token_mean", None)
         info.pop("text_encoder")
         info.pop("format", None)
-        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale, **optional)
+        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale, token_mean=token_mean, **optional)
         return pipe.to(device)
 
 
