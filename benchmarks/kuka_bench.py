@@ -2,7 +2,7 @@
 
     python benchmarks/kuka_bench.py table3 --n 100               # every row, every column
     python benchmarks/kuka_bench.py table3 --n 100 --rows expert  # one row
-    python benchmarks/kuka_bench.py gif                           # docs/kuka-multi-stack.gif, shipped SI planner
+    python benchmarks/kuka_bench.py gif --config configs/kuka-stack-onehot.yaml  # docs/kuka-multi-stack.gif
 
 Columns: single stack, single rearrange, multi stack, multi rearrange (DESIGN.md 6.2). Episodes
 are written once per column and seed (``benchmarks/episodes/kuka-*.jsonl``); the CI row uses the
@@ -94,10 +94,10 @@ def table3(args) -> None:
 
 
 def gif(args) -> None:
-    """Film one multi-stack episode of the benchmark file with the shipped SI planner."""
+    """Film one multi-stack episode of the benchmark file with a shipped planner."""
     from adapters.kuka.render import episode_gif
 
-    cfg = load_config(ROOT / "configs/kuka-stack.yaml", ["world.mode=multi"])
+    cfg = load_config(ROOT / args.config, ["world.mode=multi"])
     world = KukaWorld(cfg.world)
     episode = list(world.read(episode_file("stack", "multi", "simple", 100, args.seed)))[args.index]
     out, result = episode_gif(world, build_planner(cfg.planner), episode, ROOT / "docs" / "kuka-multi-stack.gif")
@@ -115,6 +115,7 @@ def main() -> None:
     s = sub.add_parser("gif")
     s.add_argument("--seed", type=int, default=500)
     s.add_argument("--index", type=int, default=0, help="which episode of the multi-stack file")
+    s.add_argument("--config", default="configs/kuka-stack.yaml")
     args = parser.parse_args()
     import torch
 

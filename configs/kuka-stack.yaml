@@ -27,6 +27,8 @@ model:
   # the sentences share most of their MiniLM embedding (pooled cosine 0.95 between two colours);
   # minus the mean training token it is 0.34, and x3 puts the rest at unit RMS, like the canvas
   token_center: true
+  # the same for the canvas: the four 'X cube' label embeddings have cosine 0.79 to each other
+  label_center: true
   token_scale: 3.0
 data:
   episodes: 6000

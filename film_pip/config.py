@@ -134,6 +134,10 @@ class PIPModelSection(StrictModel):
         False, description="subtract the mean token of the training instructions (kept in the checkpoint): "
         "sentences from one template share most of their embedding, and what tells them apart is the rest"
     )
+    label_center: bool = Field(
+        False, description="subtract the mean label embedding of the training vocabulary (kept in the "
+        "checkpoint) before scaling: 'red cube' and 'green cube' share most of a sentence embedding"
+    )
     objective: Literal["diffusion", "regression"] = Field(
         "diffusion", description="'regression' = the BC baseline: the same network maps the canvas and the "
         "instruction to the plan in one pass, from no noise (needs prediction_type: sample)"

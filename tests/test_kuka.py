@@ -173,3 +173,19 @@ def test_episode_gif_films_the_expert(tmp_path):
     out, result = episode_gif(KukaWorld(), ExpertReplay(), generate_episode("rearrange", "single", 0, 2),
                               tmp_path / "ep.gif", frame_every=240)
     assert out.stat().st_size > 10_000 and result["satisfied"] == result["total"] == 2
+
+
+@pytest.mark.parametrize("config", ["configs/kuka-stack-onehot.yaml", "configs/kuka-bc.yaml"])
+def test_shipped_planner_builds_a_single_mode_tower(config):
+    """The shipped one-hot PIP and BC checkpoints, in physics, on fresh single-mode stacks."""
+    from pathlib import Path
+
+    from adapters.kuka.world import KukaWorld
+    from film_pip.config import load_config
+    from film_pip.planners import build_planner
+
+    cfg = load_config(Path(__file__).resolve().parents[1] / config, ["world.mode=single"])
+    world, planner = KukaWorld(cfg.world), build_planner(cfg.planner)
+    lines = [world.play(planner, generate_episode("stack", "single", i, 900, "simple"))[0].result_line()
+             for i in range(3)]  # read each result before the next episode resets the shared scene
+    assert sum(r["satisfied"] for r in lines) >= 8 and all(r["total"] == 3 for r in lines)

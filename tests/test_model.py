@@ -178,6 +178,22 @@ def test_token_center_subtracts_the_training_mean_and_is_saved(tmp_path, onehot_
     torch.testing.assert_close(PIPPipeline.from_pretrained(tmp_path / "ckpt").token_mean, pipe.token_mean)
 
 
+def test_label_center_shifts_every_label_by_the_training_mean(tmp_path, onehot_encoder, tiny_data):
+    from tests.conftest import TINY_MODEL
+
+    cfg = PIPModelSection(**{**TINY_MODEL, "label_center": True})
+    pipe = _pipe(cfg, onehot_encoder, tiny_data)
+    torch.testing.assert_close(pipe.label_mean, pipe.label_table.mean(0))
+    ids = pipe.label_ids(["apple", "kiwi"])  # kiwi: a name added after training, shifted by the same mean
+    canvas = pipe.encode_canvas(ids.view(1, 1, 2))[0, :, 0]
+    want = (pipe.label_table[ids] - pipe.label_mean) * pipe.canvas_scale
+    torch.testing.assert_close(canvas.T, want)
+    pipe.save_pretrained(tmp_path / "ckpt")
+    loaded = PIPPipeline.from_pretrained(tmp_path / "ckpt")
+    torch.testing.assert_close(loaded.label_mean, pipe.label_mean)
+    assert loaded.canvas_scale == pipe.canvas_scale
+
+
 def test_regression_objective_is_one_deterministic_pass_and_learns(tiny_model_cfg, onehot_encoder, tiny_data):
     """The BC baseline: the same network, trained to map the canvas to the plan without noise."""
     with pytest.raises(ValueError, match="prediction_type: sample"):

@@ -53,7 +53,8 @@ class PIPPipeline:
     def __init__(self, unet: UNet2DConditionModel, scheduler: DDIMScheduler, text_encoder: TextEncoder,
                  vocabulary: list[str], model_cfg: PIPModelSection, meta: dict[str, Any] | None = None,
                  map_encoder: MapVectorEncoder | None = None, canvas_scale: float | None = None,
-                 canvas_projection: CanvasProjection | None = None, token_mean: list[float] | None = None):
+                 canvas_projection: CanvasProjection | None = None, token_mean: list[float] | None = None,
+                 label_mean: list[float] | None = None):
         self.unet = unet
         self.token_mean = None if token_mean is None else torch.tensor(token_mean, dtype=torch.float32)
         self.canvas_projection = canvas_projection
@@ -65,8 +66,13 @@ class PIPPipeline:
         self.vocabulary: list[str] = list(vocabulary)
         self._index = {n: i for i, n in enumerate(self.vocabulary)}
         self.label_table = text_encoder.embed_labels(self.vocabulary)
+        self.label_mean = None
+        if model_cfg.label_center:  # fixed from the training vocabulary; names added later are shifted alike
+            self.label_mean = (self.label_table.mean(0) if label_mean is None
+                               else torch.tensor(label_mean, dtype=self.label_table.dtype))
         if canvas_scale is None:
-            canvas_scale = model_cfg.canvas_scale or 1.0 / float(self.label_table.pow(2).mean().sqrt())
+            centred = self.label_table - (0.0 if self.label_mean is None else self.label_mean)
+            canvas_scale = model_cfg.canvas_scale or 1.0 / float(centred.pow(2).mean().sqrt())
         self.canvas_scale = float(canvas_scale)
         self._instructions: dict[str, torch.Tensor] = {}
         self.plan_channels = plan_channels(model_cfg)
@@ -119,7 +125,10 @@ class PIPPipeline:
 
     def encode_canvas(self, label_ids: torch.Tensor) -> torch.Tensor:
         """(B, H, W) vocabulary ids -> (B, C, H, W) canvas, gathered at the point of use."""
-        table = self.label_table.to(label_ids.device) * self.canvas_scale
+        table = self.label_table.to(label_ids.device)
+        if self.label_mean is not None:
+            table = table - self.label_mean.to(table.device)
+        table = table * self.canvas_scale
         if self.canvas_projection is not None:
             table = self.canvas_projection(table.to(self.canvas_projection.dtype))
         return table[label_ids].permute(0, 3, 1, 2).contiguous()
@@ -230,6 +239,7 @@ class PIPPipeline:
             "vocabulary": self.vocabulary,
             "canvas_scale": self.canvas_scale,
             "token_mean": None if self.token_mean is None else self.token_mean.tolist(),
+            "label_mean": None if self.label_mean is None else self.label_mean.tolist(),
             "model": self.model_cfg.model_dump(mode="json"),
             **self.meta,
         }
@@ -252,9 +262,10 @@ class PIPPipeline:
         vocab = info.pop("vocabulary")
         scale = info.pop("canvas_scale")
         token_mean = info.pop("token_mean", None)
+        label_mean = info.pop("label_mean", None)
         info.pop("text_encoder")
         info.pop("format", None)
-        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale, token_mean=token_mean, **optional)
+        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale, token_mean=token_mean, label_mean=label_mean, **optional)
         return pipe.to(device)
 
 
