@@ -63,6 +63,9 @@ def table3(args) -> None:
             continue
         for mode, task in COLUMNS:
             config = config_t.format(task=task)
+            if args.si_checkpoint and row in ("PIP w/ SI", "PIP w/ CI"):
+                overrides = [o for o in overrides if not o.startswith("planner.checkpoint=")] + [
+                    f"planner.checkpoint={args.si_checkpoint}"]
             cfg = load_config(ROOT / config, overrides + [f"world.mode={mode}"])
             try:
                 planner = build_planner(cfg.planner)
@@ -112,6 +115,8 @@ def main() -> None:
     s.add_argument("--seed", type=int, default=500)
     s.add_argument("--rows", nargs="*", default=None)
     s.add_argument("--fresh", action="store_true", help="discard a cell's earlier results instead of resuming")
+    s.add_argument("--si-checkpoint", default=None,
+                   help="a run's checkpoint for the SI and CI rows instead of builtin:kuka-si (not shipped)")
     s = sub.add_parser("gif")
     s.add_argument("--seed", type=int, default=500)
     s.add_argument("--index", type=int, default=0, help="which episode of the multi-stack file")

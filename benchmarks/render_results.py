@@ -127,7 +127,9 @@ def kuka_table() -> list[str]:
            "episode is split into physics (pybullet steps) and planning (denoising and psi).", "",
            "| row | " + " | ".join(columns) + " | s / episode (physics + planning), multi stack |",
            "|---|" + "---|" * (len(columns) + 1)]
-    for row, cells in t3["cells"].items():
+    order = ["BC w/ one-hot", "PIP w/ one-hot", "PIP w/ SI", "PIP w/ CI", "expert"]
+    rows = sorted(t3["cells"].items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order))
+    for row, cells in rows:
         ms = cells.get("multi stack", {})
         timing = (f"{ms['wall_seconds_per_episode']:.2f} ({ms['physics_seconds_per_episode']:.2f} + "
                   f"{ms['planning_seconds_per_episode']:.2f})") if ms else "–"
