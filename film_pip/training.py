@@ -48,7 +48,7 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
     x0 = plan_targets(dataset, idx, pipe.plan_channels).to(device)
     noise = torch.randn(x0.shape, generator=generator).to(device)
     if pipe.model_cfg.objective == "regression":  # BC: the plan from the canvas alone, in one pass
-        t = torch.full((x0.shape[0],), sched.config.num_train_timesteps - 1, device=device)
+        t = torch.full((x0.shape[0],), pipe.regression_timestep, device=device)
         noisy = torch.zeros_like(x0)
     else:
         t = torch.randint(0, sched.config.num_train_timesteps, (x0.shape[0],), generator=generator).to(device)

@@ -169,6 +169,9 @@ def test_token_center_subtracts_the_training_mean_and_is_saved(tmp_path, onehot_
 
     cfg = PIPModelSection(**{**TINY_MODEL, "token_center": True, "token_scale": 2.0, "text_film": True})
     pipe = _pipe(cfg, onehot_encoder, tiny_data)
+    tokens, mask = pipe.encode_instructions(["apple"])
+    with pytest.raises(ValueError, match="fit_token_mean"):  # never silently uncentred
+        pipe.condition(torch.zeros(1, 1, 8, 8), tokens, mask)
     pipe.fit_token_mean(["apple", "carrot"])
     torch.testing.assert_close(pipe.token_mean, onehot_encoder.embed_text(["apple carrot"])[0][0].mean(0))
     tokens, mask = pipe.encode_instructions(["apple"])

@@ -161,7 +161,9 @@ class PIPPipeline:
         """(spatial conditioning or None, the UNet's conditioning arguments): the tokens (plus the
         map token in the 'PIP - o' ablation) and, with ``model.text_film``, the instruction's mean
         token as the class embedding."""
-        if self.model_cfg.token_center and self.token_mean is not None:
+        if self.model_cfg.token_center:
+            if self.token_mean is None:
+                raise ValueError("model.token_center: no token mean yet; call fit_token_mean(training instructions)")
             tokens = (tokens - self.token_mean.to(tokens.device, tokens.dtype)) * mask.unsqueeze(-1)
         tokens = tokens * self.model_cfg.token_scale
         kwargs = {"encoder_hidden_states": tokens, "encoder_attention_mask": mask}
@@ -177,6 +179,11 @@ class PIPPipeline:
         kwargs.update(encoder_hidden_states=torch.cat([tokens, map_token], 1),
                       encoder_attention_mask=torch.cat([mask, ones], 1))
         return None, kwargs
+
+    @property
+    def regression_timestep(self) -> int:
+        """``model.objective: regression`` runs the UNet once, at the noisiest timestep, on zeros."""
+        return self.scheduler.config.num_train_timesteps - 1
 
     def denoise_step_input(self, spatial: torch.Tensor | None, x: torch.Tensor) -> torch.Tensor:
         return x if spatial is None else torch.cat([spatial, x], 1)
@@ -200,7 +207,7 @@ class PIPPipeline:
         spatial, cond = self.condition(canvas, tokens.to(device, dtype), mask.to(device))
         b, _, h, w = canvas.shape
         if self.model_cfg.objective == "regression":  # BC: one pass, no noise, nothing to warm-start
-            t = torch.tensor(self.scheduler.config.num_train_timesteps - 1, device=device)
+            t = torch.tensor(self.regression_timestep, device=device)
             x = torch.zeros((b, self.plan_channels, h, w), device=device, dtype=dtype)
             out = self.unet(self.denoise_step_input(spatial, x), t, **cond).sample
             return out.clamp(-1, 1).float(), 1
@@ -265,7 +272,8 @@ class PIPPipeline:
         label_mean = info.pop("label_mean", None)
         info.pop("text_encoder")
         info.pop("format", None)
-        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale, token_mean=token_mean, label_mean=label_mean, **optional)
+        pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale,
+                   token_mean=token_mean, label_mean=label_mean, **optional)
         return pipe.to(device)
 
 
