@@ -169,14 +169,12 @@ class ReplicaScene(PybulletClient):
         the height band) and, per object class, the cells where it is the topmost surface, as a
         camera straight above would see it (what lies inside furniture is not on the map)."""
         g = self.geometry
-        rows, cols = np.mgrid[0:g.size, 0:g.size]
-        px = g.row_origin - (rows + 0.5) * g.resolution
-        py = g.col_origin + (cols + 0.5) * g.resolution
+        px, py = g.centre(*np.mgrid[0:g.size, 0:g.size])
+        reach = g.resolution / 2 - 1e-6  # a cell is covered where the box overlaps it at all, as a map marks it
         obstacle = np.zeros((g.size, g.size), bool)
         topmost = np.zeros((g.size, g.size), np.int64)
         for box in sorted(self.boxes, key=lambda b: b.centre[2] + b.half[2]):
             (x, y, z), (hx, hy, hz) = box.centre, box.half
-            reach = g.resolution / 2 - 1e-6  # a cell is covered where the box overlaps it at all, as a map marks it
             inside = (np.abs(px - x) < hx + reach) & (np.abs(py - y) < hy + reach)
             if z - hz <= band[1] and z + hz >= band[0]:
                 obstacle |= inside
