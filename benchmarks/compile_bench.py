@@ -85,8 +85,9 @@ def save(name: str, payload: dict) -> None:
 
 ROWS = {
     "PIP": [],
-    "PIP - o": ["planner.checkpoint=runs/{setting}-no-o/final"],
-    "PIP - g": ["planner.checkpoint=runs/{setting}-no-g/final"],
+    # the ablations were trained on the canvas without the agent's trail, and are shown that canvas
+    "PIP - o": ["planner.checkpoint=runs/{setting}-no-o/final", "world.mark_visited=false"],
+    "PIP - g": ["planner.checkpoint=runs/{setting}-no-g/final", "world.mark_visited=false"],
     "FMM": ["planner.type=fmm"],
     "oracle": ["planner.type=oracle"],
 }

@@ -87,6 +87,7 @@ def table3(args) -> None:
             cells.setdefault(row, {})[f"{mode} {task}"] = summary
             data = json.loads(name.read_text()) if name.is_file() else {}  # other runs may have written
             data.setdefault("cells", {}).setdefault(row, {})[f"{mode} {task}"] = summary
+            data["cells"] = {r: data["cells"][r] for r in dict.fromkeys([*ROWS, *data["cells"]]) if r in data["cells"]}
             commands = data.get("commands", [])
             command = "python benchmarks/kuka_bench.py " + " ".join(sys.argv[1:])
             data.update({"machine": machine(), "date": time.strftime("%Y-%m-%d"), "episodes_per_cell": args.n,

@@ -127,9 +127,7 @@ def kuka_table() -> list[str]:
            "episode is split into physics (pybullet steps) and planning (denoising and psi).", "",
            "| row | " + " | ".join(columns) + " | s / episode (physics + planning), multi stack |",
            "|---|" + "---|" * (len(columns) + 1)]
-    order = ["BC w/ one-hot", "PIP w/ one-hot", "PIP w/ SI", "PIP w/ CI", "expert"]
-    rows = sorted(t3["cells"].items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order))
-    for row, cells in rows:
+    for row, cells in t3["cells"].items():  # kuka_bench keeps its ROWS order
         ms = cells.get("multi stack", {})
         timing = (f"{ms['wall_seconds_per_episode']:.2f} ({ms['physics_seconds_per_episode']:.2f} + "
                   f"{ms['planning_seconds_per_episode']:.2f})") if ms else "–"
@@ -169,7 +167,7 @@ def replica_tables() -> list[str]:
         out += [f"## The egocentric pipeline: closed loop in replica scenes ({path.stem.split('-', 3)[-1]})", "",
                 f"Episodes: `{cl['episodes']}` (valid_unseen, drawn from the 20-trajectory sample) · command: "
                 f"`python benchmarks/replica_bench.py closed-loop --n {path.stem.split('-n')[-1].split('-')[0]}` · machine: "
-                f"{cl['machine']}, two rows at a time on the 2 cores, with a training job beside them", "",
+                f"{cl['machine']}" + (f", {cl['load']}" if cl.get("load") else ""), "",
                 "The same episodes and rules at map level (DESIGN.md 6.3's ray-cast view) and live in the replica "
                 "(render -> replay perception -> open3d mapping -> the FILM slot). ms per step of each stage.", "",
                 "| row | SR | PLW-SR | collisions | steps | ms / step: render, perception, mapping, planning |",

@@ -66,7 +66,8 @@ def closed_loop(args) -> None:
         summary["command"] = f"film-pip eval {config} --episodes {eps.relative_to(ROOT)} --output {out.name}"
         rows[name] = summary
         print(name, json.dumps({k: summary.get(k) for k in ("sr", "plw_sr", "collisions", "ms_per_step")}))
-    save(f"replica-closed-loop-n{args.n}-seed{args.seed}.json", rows, {"episodes": str(eps.relative_to(ROOT))})
+    save(f"replica-closed-loop-n{args.n}-seed{args.seed}.json", rows,
+         {"episodes": str(eps.relative_to(ROOT)), **({"load": args.load} if args.load else {})})
 
 
 def replay(args) -> None:
@@ -100,6 +101,7 @@ def main() -> None:
     s.add_argument("--n", type=int, default=60)
     s.add_argument("--seed", type=int, default=400)
     s.add_argument("--rows", nargs="*", default=None, help="substrings of row names to run")
+    s.add_argument("--load", default="", help="what else ran on the machine, for the timing columns")
     s.set_defaults(fn=closed_loop)
     s = sub.add_parser("replay")
     s.set_defaults(fn=replay)

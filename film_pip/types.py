@@ -12,6 +12,8 @@ from film_pip.grid import Cell
 # Labels every canvas uses besides object names.
 FREE, OBSTACLE, AGENT, UNKNOWN = "free", "obstacle", "agent", "unknown"
 SPECIAL_LABELS = (FREE, OBSTACLE, AGENT, UNKNOWN)
+# Free cells the agent has occupied, where a world shows its trail (FILM's past-locations channel).
+VISITED = "visited"
 
 
 @dataclass

@@ -11,10 +11,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from film_pip.types import AGENT, FREE, OBSTACLE, UNKNOWN  # noqa: E402
+from film_pip.types import AGENT, FREE, OBSTACLE, UNKNOWN, VISITED  # noqa: E402
 
 BASE_COLOURS = {FREE: (1.0, 1.0, 1.0), OBSTACLE: (0.15, 0.15, 0.15), AGENT: (0.2, 0.4, 1.0),
-                UNKNOWN: (0.75, 0.75, 0.75)}
+                UNKNOWN: (0.75, 0.75, 0.75), VISITED: (0.8, 0.88, 1.0)}
 
 
 def label_colour(name: str) -> tuple[float, float, float]:

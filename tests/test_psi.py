@@ -30,10 +30,10 @@ def problems(draw):
 
 
 @settings(max_examples=300, deadline=None)
-@given(problems())
-def test_any_painting_gives_a_valid_route(problem):
+@given(problems(), st.booleans())
+def test_any_painting_gives_a_valid_route(problem, follow_paint):
     passable, agent, path, goal = problem
-    res = trace_grid4(path, goal, passable, agent)
+    res = trace_grid4(path, goal, passable, agent, follow_paint=follow_paint)
     assert res.waypoints[0] == agent
     cell = agent
     for action, nxt in zip(res.actions, res.waypoints[1:]):
@@ -102,3 +102,18 @@ def test_without_goal_channel_follows_paint_to_its_end():
     path[0, :5] = 1.0
     res = trace_grid4(path, None, passable, (0, 0))
     assert res.waypoints[-1] == (0, 4)
+
+
+def test_follow_paint_keeps_a_detour_that_touches_itself():
+    # a U-turn into the waypoint at (1, 0) paints a 2 x 2 block: (0,1) (1,1) (1,0) ... then (2,1)
+    passable = np.ones((4, 3), bool)
+    path = np.zeros((4, 3))
+    for c in [(0, 1), (1, 1), (1, 0), (2, 0), (2, 1), (3, 1)]:
+        path[c] = 1.0
+    goal = np.zeros((4, 3))
+    goal[3, 1] = 1.0
+    cheapest = trace_grid4(path, goal, passable, (0, 1))
+    walked = trace_grid4(path, goal, passable, (0, 1), follow_paint=True)
+    assert (1, 0) not in cheapest.waypoints  # the minimum-cost route cuts the corner
+    assert walked.waypoints == [(0, 1), (1, 1), (1, 0), (2, 0), (2, 1), (3, 1)]
+    assert walked.repairs == 0

@@ -47,6 +47,23 @@ def test_partial_observability_hides_far_cells():
     assert task.target_seen
 
 
+def test_trail_shows_visited_free_cells_but_keeps_objects():
+    ep = generate_episodes("p-mo2g", 1, seed=3)[0]
+    plain, trail = CompileTask(ep), CompileTask(ep, mark_visited=True)
+    assert "visited" not in plain.label_names
+    path = trail.expert_path()
+    from film_pip.grid import move_action
+    stop = path.index(trail.reference_cell) + 2
+    for a, b in zip(path[:stop], path[1:stop + 1]):
+        trail.step(move_action(a, b))
+    names = [trail.label_names[i] for i in trail.labels().ravel()]
+    labels = trail.labels()
+    assert trail.label_names[labels[path[0]]] == "visited"
+    assert trail.label_names[labels[trail.reference_cell]] == ep.reference
+    assert trail.label_names[labels[trail.agent]] == "agent"
+    assert names.count("visited") == len(set(path[:stop])) - 1  # every cell walked but the reference
+
+
 def _run(planner, setting, n=30, seed=11):
     eps = generate_episodes(setting, n, seed=seed)
     tasks = [CompileTask(e) for e in eps]

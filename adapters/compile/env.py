@@ -27,8 +27,9 @@ class CompileEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, setting: str = "mo1g", size: int = 16, phrasings: str = "canonical",
-                 render_mode: str | None = None):
+                 render_mode: str | None = None, mark_visited: bool = False):
         self.setting, self.size, self.phrasings = setting, (size, size), phrasings
+        self.mark_visited = mark_visited
         self.render_mode = render_mode
         self.observation_space = spaces.Dict({
             "labels": spaces.Box(0, MAX_LABELS - 1, shape=self.size, dtype=np.int64),
@@ -62,7 +63,7 @@ class CompileEnv(gym.Env):
                                        phrasings=self.phrasings)
         elif not isinstance(episode, Episode):
             episode = Episode.model_validate(episode)
-        self.task = CompileTask(episode)
+        self.task = CompileTask(episode, mark_visited=self.mark_visited)
         return self._obs(), self._info()
 
     def step(self, action):
@@ -89,6 +90,9 @@ class CompileEnv(gym.Env):
 
 
 def register_envs() -> None:
-    for env_id, setting in (("film_pip/CompILE-MO1G-v0", "mo1g"), ("film_pip/CompILE-P-MO2G-v0", "p-mo2g")):
+    # each id shows the canvas its shipped planner was trained on
+    for env_id, setting, trail in (("film_pip/CompILE-MO1G-v0", "mo1g", False),
+                                   ("film_pip/CompILE-P-MO2G-v0", "p-mo2g", True)):
         if env_id not in gym.registry:
-            gym.register(env_id, entry_point=CompileEnv, kwargs={"setting": setting}, max_episode_steps=None)
+            gym.register(env_id, entry_point=CompileEnv, kwargs={"setting": setting, "mark_visited": trail},
+                         max_episode_steps=None)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import numpy as np
@@ -111,10 +111,11 @@ def _read_jsonl(path: Path) -> list[dict]:
 
 
 def run_batches(planner: Planner, episodes: list[Episode], otf: OnTheFlyConfig, batch_size: int,
-                on_done=None, progress: bool = False) -> Iterable[tuple[CompileTask, RunStats]]:
+                progress: bool = False, make_task: Callable[[Episode], CompileTask] = CompileTask,
+                ) -> Iterable[tuple[CompileTask, RunStats]]:
     bar = tqdm(total=len(episodes), desc="episodes", disable=not progress, dynamic_ncols=True)
     for start in range(0, len(episodes), batch_size):
-        tasks = [CompileTask(ep) for ep in episodes[start: start + batch_size]]
+        tasks = [make_task(ep) for ep in episodes[start: start + batch_size]]
         planner.reset()
         for task, stats in zip(tasks, run_lockstep(tasks, planner, otf)):
             bar.update(1)
@@ -124,7 +125,8 @@ def run_batches(planner: Planner, episodes: list[Episode], otf: OnTheFlyConfig, 
 
 def evaluate(planner: Planner, items: Iterable[Episode | EpisodeError], otf: OnTheFlyConfig,
              batch_size: int = 64, output: str | Path | None = None, progress: bool = True,
-             viz_dir: str | Path | None = None, log=lambda m: print(m, file=sys.stderr)) -> dict:
+             viz_dir: str | Path | None = None, log=lambda m: print(m, file=sys.stderr),
+             make_task: Callable[[Episode], CompileTask] = CompileTask) -> dict:
     out = Path(output) if output else None
     sidecar = out.with_name(out.name.removesuffix(".jsonl") + ".metrics.jsonl") if out else None
     done_ids = {r["id"] for r in _read_jsonl(out)} if out else set()
@@ -146,7 +148,7 @@ def evaluate(planner: Planner, items: Iterable[Episode | EpisodeError], otf: OnT
     fres = open(out, "a") if out else None
     fmet = open(sidecar, "a") if sidecar else None
     try:
-        for task, stats in run_batches(planner, episodes, otf, batch_size, progress=progress):
+        for task, stats in run_batches(planner, episodes, otf, batch_size, progress, make_task):
             res, met = result_line(task, stats), plan_metrics(task, stats)
             results.append(res)
             metrics.append(met)

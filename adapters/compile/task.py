@@ -6,7 +6,7 @@ import numpy as np
 
 from adapters.compile.episodes import Episode
 from film_pip.grid import Cell, canonical_path, compass_direction, in_grid, step_cell
-from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, PlanRequest
+from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, VISITED, PlanRequest
 
 
 class CompileTask:
@@ -14,9 +14,12 @@ class CompileTask:
 
     A move into an obstacle or off the grid is refused: the agent stays and a collision is
     counted, which fails the episode. Entering the target cell ends the episode at once.
+
+    With ``mark_visited``, the free cells the agent has occupied show as ``visited``: without its
+    trail a planner cannot tell, one cell from the reference, whether it has been there yet.
     """
 
-    def __init__(self, episode: Episode):
+    def __init__(self, episode: Episode, mark_visited: bool = False):
         self.episode = episode
         self.shape: tuple[int, int] = tuple(episode.size)  # type: ignore[assignment]
         self.obstacles = np.zeros(self.shape, dtype=bool)
@@ -27,8 +30,9 @@ class CompileTask:
         self.reference_cell: Cell | None = (
             episode.object_cell(episode.reference) if episode.reference else None
         )
-        self.label_names = list(SPECIAL_LABELS) + [o.name for o in episode.objects
-                                                   if o.name not in SPECIAL_LABELS]
+        self.mark_visited = mark_visited
+        specials = list(SPECIAL_LABELS) + ([VISITED] if mark_visited else [])
+        self.label_names = specials + [o.name for o in episode.objects if o.name not in specials]
         self.agent: Cell = tuple(episode.agent)  # type: ignore[assignment]
         self.trajectory: list[Cell] = [self.agent]
         self.steps = 0
@@ -55,6 +59,9 @@ class CompileTask:
         ids = {n: i for i, n in enumerate(self.label_names)}
         grid = np.full(self.shape, ids[FREE], dtype=np.int64)
         grid[self.obstacles] = ids[OBSTACLE]
+        if self.mark_visited:
+            for cell in self.trajectory:
+                grid[cell] = ids[VISITED]
         for cell, name in self.objects.items():
             grid[cell] = ids[name]
         grid[self.agent] = ids[AGENT]

@@ -14,7 +14,7 @@ from adapters.compile.task import CompileTask
 from film_pip.config import DataConfig, TypedConfig
 from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import gaussian_blob, in_grid, move_action, step_cell
-from film_pip.types import SPECIAL_LABELS
+from film_pip.types import SPECIAL_LABELS, VISITED
 
 
 class CompileWorldConfig(TypedConfig):
@@ -26,6 +26,7 @@ class CompileWorldConfig(TypedConfig):
     view_radius: int = Field(6, ge=1, description="P-MO2G's Chebyshev view radius")
     max_steps: int = Field(64, ge=1)
     goal_sigma: float = Field(1.5, ge=0, description="belief blob width while the target is unseen")
+    mark_visited: bool = Field(False, description="show the agent's trail as 'visited' cells")
 
 
 class CompileWorld:
@@ -42,10 +43,11 @@ class CompileWorld:
                                  view_radius=c.view_radius, max_steps=c.max_steps)
 
     def make_task(self, episode: Episode) -> CompileTask:
-        return CompileTask(episode)
+        return CompileTask(episode, mark_visited=self.config.mark_visited)
 
     def vocabulary(self) -> list[str]:
-        return list(SPECIAL_LABELS) + list(self.config.vocabulary)
+        specials = list(SPECIAL_LABELS) + ([VISITED] if self.config.mark_visited else [])
+        return specials + list(self.config.vocabulary)
 
     def training_set(self, data: DataConfig, log=print) -> PlanDataset:
         """Expert states: the agent at points along the expert path, the rest of it as target."""
@@ -68,7 +70,7 @@ class CompileWorld:
 
     def add_expert_states(self, builder: DatasetBuilder, ep: Episode, rng: np.random.Generator,
                           states: int) -> None:
-        task = CompileTask(ep)
+        task = self.make_task(ep)
         path = task.expert_path()
         if path is None or len(path) < 2:
             return
@@ -84,7 +86,7 @@ class CompileWorld:
     def add_offpath_state(self, builder: DatasetBuilder, ep: Episode, rng: np.random.Generator,
                           max_detour: int) -> None:
         """Walk part of the expert path, then a few random moves, and label the expert's route on."""
-        task = CompileTask(ep)
+        task = self.make_task(ep)
         path = task.expert_path()
         if path is None or len(path) < 3:
             return
@@ -122,10 +124,11 @@ class CompileWorld:
 
     def evaluate(self, planner, items, otf, **kwargs) -> dict:
         from adapters.compile.evaluate import evaluate
-        return evaluate(planner, items, otf, **kwargs)
+        return evaluate(planner, items, otf, make_task=self.make_task, **kwargs)
 
     def quick_eval(self, planner, n: int, seed: int, otf) -> dict:
         """Executed SR on n fresh held-out episodes, for learning curves."""
         from adapters.compile.evaluate import evaluate
-        s = evaluate(planner, self.generate(n, seed, "canonical"), otf, batch_size=n, progress=False)
+        s = evaluate(planner, self.generate(n, seed, "canonical"), otf, batch_size=n, progress=False,
+                     make_task=self.make_task)
         return {"executed_sr": round(s["executed_sr"], 2), "path_f1": round(s["path_f1"], 2)}

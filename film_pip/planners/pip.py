@@ -31,6 +31,8 @@ class PIPConfig(TypedConfig):
     device: str = "cpu"
     psi_threshold: float = Field(0.5, ge=0, le=1)
     psi_detour_cost: float = Field(4.0, ge=0)
+    psi_follow_paint: bool = Field(False, description="walk a joined painted path in order instead of "
+                                   "taking the cheapest route over it (keeps detours to a waypoint)")
 
 
 def resolve_checkpoint(spec: str) -> Path:
@@ -102,7 +104,8 @@ class PIPPlanner(Planner):
         # the route then ends where the painted path does
         stand_at = goal_map if self.goal_marks_stand else None
         psi = trace_grid4(path_map, stand_at, request.passable, request.agent,
-                          threshold=self.config.psi_threshold, detour_cost=self.config.psi_detour_cost)
+                          threshold=self.config.psi_threshold, detour_cost=self.config.psi_detour_cost,
+                          follow_paint=self.config.psi_follow_paint)
         return Plan(path_map=path_map, goal_map=goal_map, waypoints=psi.waypoints, actions=psi.actions,
                     denoiser_calls=calls, seconds=seconds + time.perf_counter() - started,
                     repairs=psi.repairs, fallback=psi.fallback, raw=raw)

@@ -6,6 +6,12 @@ Where the painting is broken (a gap, a stray blob, a cell painted onto an obstac
 bridges it over known free cells; each plan whose route leaves the painted cells counts as one
 repair. A goal that cannot be reached falls back to the reachable cell the plan rates highest.
 Obstacles and off-grid cells are never on a route: they are impassable to the search.
+
+With ``follow_paint`` on, a painted path that joins the agent to the goal is walked cell by cell
+instead: a minimum-cost route cuts across any place where the painting touches itself (a U-turn
+to a waypoint paints a 2 x 2 block, and the cheapest route skips the waypoint). The walk takes
+the painted neighbour with the fewest onward painted neighbours (Warnsdorff's rule), among those
+from which the goal stays reachable over painted cells not yet walked.
 """
 
 from __future__ import annotations
@@ -13,9 +19,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 from skimage.graph import MCP
 
-from film_pip.grid import Cell, path_actions
+from film_pip.grid import Cell, neighbours, path_actions
 
 
 @dataclass
@@ -51,8 +58,31 @@ def path_endpoint(path_map: np.ndarray, passable: np.ndarray, agent: Cell, thres
     return _argmax_cell(np.where(reach, costs, -np.inf), reach, agent) or agent
 
 
+def follow_painted(painted: np.ndarray, agent: Cell, goal: Cell) -> list[Cell] | None:
+    """Walk the painted cells from ``agent`` to ``goal`` in order, or None if they do not join."""
+    free = painted.copy()
+    free[goal] = True
+    free[agent] = False
+    route, cur = [agent], agent
+    while cur != goal:
+        steps = [n for _, n in neighbours(cur, free.shape) if free[n]]
+        if goal in steps:
+            route.append(goal)
+            break
+        parts, _ = ndimage.label(free)
+        steps = [n for n in steps if parts[n] == parts[goal]]
+        if not steps:
+            return None
+        onward = [sum(free[m] for _, m in neighbours(n, free.shape)) for n in steps]
+        cur = steps[int(np.argmin(onward))]
+        free[cur] = False
+        route.append(cur)
+    return route
+
+
 def trace_grid4(path_map: np.ndarray, goal_map: np.ndarray | None, passable: np.ndarray,
-                agent: Cell, *, threshold: float = 0.5, detour_cost: float = 4.0) -> PsiResult:
+                agent: Cell, *, threshold: float = 0.5, detour_cost: float = 4.0,
+                follow_paint: bool = False) -> PsiResult:
     """Turn a painted plan into moves. Maps are (H, W) in [0, 1]; ``passable`` is bool (H, W)."""
     passable = np.asarray(passable, dtype=bool).copy()
     passable[agent] = True
@@ -72,7 +102,13 @@ def trace_grid4(path_map: np.ndarray, goal_map: np.ndarray | None, passable: np.
     if fallback:
         goal = _argmax_cell(g, reachable, agent) or agent
 
-    waypoints = [agent] if goal == agent else [tuple(map(int, c)) for c in mcp.traceback(goal)]
+    walked = None
+    if follow_paint and goal != agent and not fallback:
+        walked = follow_painted((p >= threshold) & passable, agent, goal)
+    if walked is not None:
+        waypoints = walked
+    else:
+        waypoints = [agent] if goal == agent else [tuple(map(int, c)) for c in mcp.traceback(goal)]
     off_paint = any(p[c] < threshold for c in waypoints[1:])
     return PsiResult(
         waypoints=waypoints,
