@@ -85,9 +85,9 @@ def save(name: str, payload: dict) -> None:
 
 ROWS = {
     "PIP": [],
-    # the ablations were trained on the canvas without the agent's trail, and are shown that canvas
-    "PIP - o": ["planner.checkpoint=runs/{setting}-no-o/final", "world.mark_visited=false"],
-    "PIP - g": ["planner.checkpoint=runs/{setting}-no-g/final", "world.mark_visited=false"],
+    # the ablations belong to the recipe before the trail: its canvas and its cheapest-route psi
+    "PIP - o": ["planner.checkpoint=runs/{setting}-no-o/final", "world.mark_visited=false", "planner.psi_follow_paint=false"],
+    "PIP - g": ["planner.checkpoint=runs/{setting}-no-g/final", "world.mark_visited=false", "planner.psi_follow_paint=false"],
     "FMM": ["planner.type=fmm"],
     "oracle": ["planner.type=oracle"],
 }

@@ -117,3 +117,15 @@ def test_follow_paint_keeps_a_detour_that_touches_itself():
     assert (1, 0) not in cheapest.waypoints  # the minimum-cost route cuts the corner
     assert walked.waypoints == [(0, 1), (1, 1), (1, 0), (2, 0), (2, 1), (3, 1)]
     assert walked.repairs == 0
+
+
+def test_follow_paint_does_not_walk_back_over_the_trail():
+    passable = np.ones((3, 3), bool)
+    path = np.ones((3, 3))
+    goal = np.zeros((3, 3))
+    goal[2, 2] = 1.0
+    trail = np.zeros((3, 3), bool)
+    trail[0, 1] = True  # where the agent came from
+    assert trace_grid4(path, goal, passable, (1, 1), follow_paint=True).waypoints[1] == (0, 1)
+    res = trace_grid4(path, goal, passable, (1, 1), follow_paint=True, visited=trail)
+    assert (0, 1) not in res.waypoints and res.waypoints[-1] == (2, 2)

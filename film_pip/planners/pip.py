@@ -14,7 +14,7 @@ from film_pip.config import TypedConfig
 from film_pip.models.pipeline_pip import PIPPipeline
 from film_pip.planners.base import Planner
 from film_pip.psi import trace_grid4
-from film_pip.types import Plan, PlanRequest
+from film_pip.types import VISITED, Plan, PlanRequest
 
 BUILTIN_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
 
@@ -105,7 +105,9 @@ class PIPPlanner(Planner):
         stand_at = goal_map if self.goal_marks_stand else None
         psi = trace_grid4(path_map, stand_at, request.passable, request.agent,
                           threshold=self.config.psi_threshold, detour_cost=self.config.psi_detour_cost,
-                          follow_paint=self.config.psi_follow_paint)
+                          follow_paint=self.config.psi_follow_paint,
+                          visited=request.labels == request.label_names.index(VISITED)
+                          if VISITED in request.label_names else None)
         return Plan(path_map=path_map, goal_map=goal_map, waypoints=psi.waypoints, actions=psi.actions,
                     denoiser_calls=calls, seconds=seconds + time.perf_counter() - started,
                     repairs=psi.repairs, fallback=psi.fallback, raw=raw)

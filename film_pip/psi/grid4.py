@@ -11,7 +11,8 @@ With ``follow_paint`` on, a painted path that joins the agent to the goal is wal
 instead: a minimum-cost route cuts across any place where the painting touches itself (a U-turn
 to a waypoint paints a 2 x 2 block, and the cheapest route skips the waypoint). The walk takes
 the painted neighbour with the fewest onward painted neighbours (Warnsdorff's rule), among those
-from which the goal stays reachable over painted cells not yet walked.
+from which the goal stays reachable over painted cells not yet walked. Cells the agent has already
+occupied (``visited``) come last: a replan every step must not walk back and forth across a blob.
 """
 
 from __future__ import annotations
@@ -58,7 +59,8 @@ def path_endpoint(path_map: np.ndarray, passable: np.ndarray, agent: Cell, thres
     return _argmax_cell(np.where(reach, costs, -np.inf), reach, agent) or agent
 
 
-def follow_painted(painted: np.ndarray, agent: Cell, goal: Cell) -> list[Cell] | None:
+def follow_painted(painted: np.ndarray, agent: Cell, goal: Cell,
+                   visited: np.ndarray | None = None) -> list[Cell] | None:
     """Walk the painted cells from ``agent`` to ``goal`` in order, or None if they do not join."""
     free = painted.copy()
     free[goal] = True
@@ -73,8 +75,9 @@ def follow_painted(painted: np.ndarray, agent: Cell, goal: Cell) -> list[Cell] |
         steps = [n for n in steps if parts[n] == parts[goal]]
         if not steps:
             return None
-        onward = [sum(free[m] for _, m in neighbours(n, free.shape)) for n in steps]
-        cur = steps[int(np.argmin(onward))]
+        rank = [(bool(visited is not None and visited[n]), sum(free[m] for _, m in neighbours(n, free.shape)))
+                for n in steps]
+        cur = steps[min(range(len(steps)), key=rank.__getitem__)]
         free[cur] = False
         route.append(cur)
     return route
@@ -82,7 +85,7 @@ def follow_painted(painted: np.ndarray, agent: Cell, goal: Cell) -> list[Cell] |
 
 def trace_grid4(path_map: np.ndarray, goal_map: np.ndarray | None, passable: np.ndarray,
                 agent: Cell, *, threshold: float = 0.5, detour_cost: float = 4.0,
-                follow_paint: bool = False) -> PsiResult:
+                follow_paint: bool = False, visited: np.ndarray | None = None) -> PsiResult:
     """Turn a painted plan into moves. Maps are (H, W) in [0, 1]; ``passable`` is bool (H, W)."""
     passable = np.asarray(passable, dtype=bool).copy()
     passable[agent] = True
@@ -104,7 +107,7 @@ def trace_grid4(path_map: np.ndarray, goal_map: np.ndarray | None, passable: np.
 
     walked = None
     if follow_paint and goal != agent and not fallback:
-        walked = follow_painted((p >= threshold) & passable, agent, goal)
+        walked = follow_painted((p >= threshold) & passable, agent, goal, visited)
     if walked is not None:
         waypoints = walked
     else:
