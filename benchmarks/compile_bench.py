@@ -112,7 +112,10 @@ def table2(args) -> None:
         rows["PIP (held-out phrasings)"] = run_row(config, args.overrides, held, f"{args.setting}-pip-heldout")
     name = f"table2-{args.setting}"
     old = json.loads((RESULTS / f"{name}.json").read_text())["rows"] if (RESULTS / f"{name}.json").is_file() else {}
-    save(name, {"setting": args.setting, "episodes": args.n, "rows": {**old, **rows}})
+    merged = {**old, **rows}
+    first = [*ROWS, "PIP (held-out phrasings)"]  # the table's own rows, then the rejected recipes
+    merged = {k: merged[k] for k in dict.fromkeys([*first, *merged]) if k in merged}
+    save(name, {"setting": args.setting, "episodes": args.n, "rows": merged})
 
 
 def table5(args) -> None:
