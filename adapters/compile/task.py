@@ -9,6 +9,11 @@ from film_pip.grid import Cell, canonical_path, compass_direction, in_grid, step
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, VISITED, PlanRequest
 
 
+def canvas_specials(mark_visited: bool) -> list[str]:
+    """The labels a CompILE canvas uses besides object names."""
+    return list(SPECIAL_LABELS) + ([VISITED] if mark_visited else [])
+
+
 class CompileTask:
     """The world's rules (DESIGN.md 6.1).
 
@@ -31,7 +36,7 @@ class CompileTask:
             episode.object_cell(episode.reference) if episode.reference else None
         )
         self.mark_visited = mark_visited
-        specials = list(SPECIAL_LABELS) + ([VISITED] if mark_visited else [])
+        specials = canvas_specials(mark_visited)
         self.label_names = specials + [o.name for o in episode.objects if o.name not in specials]
         self.agent: Cell = tuple(episode.agent)  # type: ignore[assignment]
         self.trajectory: list[Cell] = [self.agent]

@@ -10,11 +10,10 @@ from pydantic import Field
 
 from adapters.compile.episodes import Episode, EpisodeError, read_episodes
 from adapters.compile.generator import VOCABULARY, generate_episodes
-from adapters.compile.task import CompileTask
+from adapters.compile.task import CompileTask, canvas_specials
 from film_pip.config import DataConfig, TypedConfig
 from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import gaussian_blob, in_grid, move_action, step_cell
-from film_pip.types import SPECIAL_LABELS, VISITED
 
 
 class CompileWorldConfig(TypedConfig):
@@ -46,8 +45,7 @@ class CompileWorld:
         return CompileTask(episode, mark_visited=self.config.mark_visited)
 
     def vocabulary(self) -> list[str]:
-        specials = list(SPECIAL_LABELS) + ([VISITED] if self.config.mark_visited else [])
-        return specials + list(self.config.vocabulary)
+        return canvas_specials(self.config.mark_visited) + list(self.config.vocabulary)
 
     def training_set(self, data: DataConfig, log=print) -> PlanDataset:
         """Expert states: the agent at points along the expert path, the rest of it as target."""

@@ -45,6 +45,13 @@ def resolve_checkpoint(spec: str) -> Path:
     return path
 
 
+def _trail(request: PlanRequest) -> np.ndarray | None:
+    """The cells the canvas shows as visited, where the world marks the agent's trail."""
+    if VISITED not in request.label_names:
+        return None
+    return request.labels == request.label_names.index(VISITED)
+
+
 class PIPPlanner(Planner):
     config_class = PIPConfig
 
@@ -105,9 +112,7 @@ class PIPPlanner(Planner):
         stand_at = goal_map if self.goal_marks_stand else None
         psi = trace_grid4(path_map, stand_at, request.passable, request.agent,
                           threshold=self.config.psi_threshold, detour_cost=self.config.psi_detour_cost,
-                          follow_paint=self.config.psi_follow_paint,
-                          visited=request.labels == request.label_names.index(VISITED)
-                          if VISITED in request.label_names else None)
+                          follow_paint=self.config.psi_follow_paint, visited=_trail(request))
         return Plan(path_map=path_map, goal_map=goal_map, waypoints=psi.waypoints, actions=psi.actions,
                     denoiser_calls=calls, seconds=seconds + time.perf_counter() - started,
                     repairs=psi.repairs, fallback=psi.fallback, raw=raw)

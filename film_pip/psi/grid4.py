@@ -75,9 +75,8 @@ def follow_painted(painted: np.ndarray, agent: Cell, goal: Cell,
         steps = [n for n in steps if parts[n] == parts[goal]]
         if not steps:
             return None
-        rank = [(bool(visited is not None and visited[n]), sum(free[m] for _, m in neighbours(n, free.shape)))
-                for n in steps]
-        cur = steps[min(range(len(steps)), key=rank.__getitem__)]
+        cur = min(steps, key=lambda n: (visited is not None and bool(visited[n]),
+                                        sum(free[m] for _, m in neighbours(n, free.shape))))
         free[cur] = False
         route.append(cur)
     return route
