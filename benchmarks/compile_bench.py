@@ -76,6 +76,11 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict
     return summary
 
 
+def ordered(rows: dict, first) -> dict:
+    """``rows`` with the names in ``first`` leading, in that order, and the rest as they were."""
+    return {k: rows[k] for k in dict.fromkeys([*first, *rows]) if k in rows}
+
+
 def save(name: str, payload: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     payload = {"machine": machine(), "command": "python benchmarks/compile_bench.py " + " ".join(sys.argv[1:]),
@@ -112,9 +117,8 @@ def table2(args) -> None:
         rows["PIP (held-out phrasings)"] = run_row(config, args.overrides, held, f"{args.setting}-pip-heldout")
     name = f"table2-{args.setting}"
     old = json.loads((RESULTS / f"{name}.json").read_text())["rows"] if (RESULTS / f"{name}.json").is_file() else {}
-    merged = {**old, **rows}
-    first = [*ROWS, "PIP (held-out phrasings)"]  # the table's own rows, then the rejected recipes
-    merged = {k: merged[k] for k in dict.fromkeys([*first, *merged]) if k in merged}
+    # the table's own rows first, then the rejected recipes
+    merged = ordered({**old, **rows}, [*ROWS, "PIP (held-out phrasings)"])
     save(name, {"setting": args.setting, "episodes": args.n, "rows": merged})
 
 
