@@ -111,3 +111,9 @@ def gaussian_blob(shape: tuple[int, int], center: tuple[int, int], sigma: float)
     cols = np.arange(shape[1])[None, :]
     d2 = (rows - center[0]) ** 2 + (cols - center[1]) ** 2
     return np.exp(-d2 / (2 * sigma * sigma)) if sigma > 0 else (d2 == 0).astype(float)
+
+
+def turns_to_face_up(heading: float) -> int:
+    """The ``np.rot90`` quarter turns that bring an agent's heading (FILM degrees: 0 = +col,
+    90 = +row) to face up (-row): the canvas in the agent's frame, where "left" is always the same side."""
+    return (int(round(heading / 90.0)) + 1) % 4

@@ -32,6 +32,8 @@ class PlanRequest:
     instruction: str
     observed: np.ndarray | None = None
     heading: int | None = None
+    # the heading the agent had when the instruction was given: its "left" and "right" mean that frame
+    instruction_heading: int | None = None
     goal_hints: dict[str, Any] = field(default_factory=dict)
     previous: "Plan | None" = None
     # Ground truth that only the oracle backend may read (true passable map, target cell).

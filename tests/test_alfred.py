@@ -190,3 +190,49 @@ def test_objects_sit_at_their_5cm_pixel_inside_their_25cm_cell():
         cells = {c for t, c in task.scene.objects if t == kind}
         assert {tuple(map(int, rc)) for rc in zip(*np.nonzero(pool_max(sem[k]) >= 0.5))} == cells
     assert canvas_request(inputs, categories, "x").labels.shape == (48, 48)
+
+
+def test_turned_frames_bring_the_heading_up_and_keep_samples_whole():
+    from adapters.alfred.training import training_set
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from film_pip.config import DataConfig
+    from film_pip.grid import turns_to_face_up
+
+    for heading, ahead in ((0, (5, 6)), (90, (6, 5)), (180, (5, 4)), (270, (4, 5))):  # FILM: 0 = +col, 90 = +row
+        grid = np.zeros((11, 11), int)
+        grid[5, 5], grid[ahead] = 1, 2
+        turned = np.rot90(grid, turns_to_face_up(heading))
+        assert turned[5, 5] == 1 and turned[4, 5] == 2, heading
+
+    data = DataConfig(episodes=4, seed=3, states_per_episode=2)
+    base = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0)), data, progress=False)
+    ego = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0, canvas_frame="agent")), data,
+                       progress=False)
+    instr = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0, canvas_frame="instruction")),
+                         data, progress=False)
+    turns = {"agent": [], "instruction": []}
+    for name, ds in (("agent", ego), ("instruction", instr)):
+        for i in range(len(base)):
+            k = next(k for k in range(4) if np.array_equal(np.rot90(base.labels[i], k), ds.labels[i]))
+            assert np.array_equal(np.rot90(base.path[i], k), ds.path[i])
+            assert np.array_equal(np.rot90(base.goal[i], k), ds.goal[i])
+            turns[name].append(k)
+    assert len(set(turns["agent"])) > 1
+    # a state after the expert turned: the agent's frame turned with it, the instruction's did not
+    assert turns["agent"] != turns["instruction"]
+
+
+def test_holdout_floor_plans_stay_out_of_training_and_feed_quick_eval():
+    from adapters.alfred.data import floor_plan_of, trajectory_files
+    from adapters.alfred.training import train_episodes
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from film_pip.config import DataConfig
+
+    files = trajectory_files("train")
+    plans = sorted({floor_plan_of(f) for f in files[:400]})[:2]
+    world = AlfredNavWorld(AlfredNavWorldConfig(holdout_floor_plans=plans))
+    seen = {ep.floor_plan for ep, _ in train_episodes(world, DataConfig(episodes=300, seed=3), print)}
+    assert seen and not seen & set(plans)
+    assert floor_plan_of(files[0]) == load_trajectory(files[0]).floor_plan
+    with pytest.raises(ValueError, match="holdout_floor_plans"):
+        AlfredNavWorldConfig(eval_split="holdout")

@@ -130,3 +130,27 @@ def test_grid_backend_looks_around_for_an_unseen_goal_before_stopping():
     actions = [planner.plan(inp) for _ in range(4)]
     assert actions[:3] == [ROTATE_LEFT] * 3
     assert STOP in actions or planner.plan(inp) == STOP
+
+
+def test_slot_keeps_the_heading_the_instruction_was_given_in():
+    """The canvas frame of canvas_frame: instruction is the first step's heading, whatever the agent
+    faces later; reset starts a new one."""
+    from film_pip.planners.fmm import FMMPlanner
+
+    class Seen(FMMPlanner):
+        def plan(self, request):
+            self.requests.append(request)
+            return super().plan(request)
+
+    backend = Seen()
+    planner = FILMPlanner(backend)
+    for first in (0.0, 180.0):
+        backend.requests = []
+        planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
+        inp = inputs((122, 122), first)
+        inp["sem_map_pred"] = np.zeros((1, 240, 240), np.float32)
+        for o in (first, first + 90.0, first + 180.0, first + 270.0):
+            inp["pose_pred"][2] = o
+            planner.plan(inp)
+        assert backend.requests and {r.instruction_heading for r in backend.requests} == {int(first)}
+        assert backend.requests[-1].heading != int(first)

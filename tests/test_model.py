@@ -235,3 +235,36 @@ def test_offpath_states_are_labelled_from_where_the_agent_stands():
         assert not any(labels[c] == obstacle_id for c in cells)
         dist = bfs_distances(path.astype(bool), start)
         assert all(dist[c] >= 0 for c in cells)  # one connected route
+
+
+def test_agent_frame_checkpoint_plans_the_same_on_a_turned_map(tiny_model_cfg, onehot_encoder):
+    """canvas_frame: agent turns the canvas to the heading, so a map turned a quarter with the agent
+    turned with it gets the same plan, turned; the map frame would paint another plan."""
+    from film_pip.types import PlanRequest
+
+    names = ["free", "obstacle", "agent", "unknown", "apple"]
+    rng = np.random.default_rng(1)
+    labels = rng.choice([0, 0, 0, 1, 4], size=(16, 16))
+    labels[3, 5] = 2
+    turned = np.rot90(labels).copy()
+
+    def request(grid, agent, heading):
+        return PlanRequest(labels=grid, label_names=names, passable=grid != 1, agent=agent,
+                           instruction="go to the apple", heading=heading)
+
+    a, b = request(labels, (3, 5), 0), request(turned, (16 - 1 - 5, 3), 270)  # +col turns into -row
+    paths = {}
+    for frame in ("agent", "map"):
+        pipe = PIPPipeline.create(tiny_model_cfg, onehot_encoder, ["apple"], (16, 16),
+                                  meta={"world": {"canvas_frame": frame}})
+        planner = PIPPlanner(PIPConfig(num_inference_steps=2), pipeline=pipe)
+        planner.reset()
+        pa = planner.plan(a).path_map
+        planner.reset()
+        paths[frame] = (np.rot90(pa), planner.plan(b).path_map)
+    np.testing.assert_allclose(*paths["agent"], atol=1e-5)
+    assert np.abs(paths["map"][0] - paths["map"][1]).max() > 1e-3
+    with pytest.raises(ValueError, match="heading"):
+        PIPPlanner(PIPConfig(num_inference_steps=2), pipeline=PIPPipeline.create(
+            tiny_model_cfg, onehot_encoder, ["apple"], (16, 16), meta={"world": {"canvas_frame": "agent"}})
+        ).plan(request(labels, (3, 5), None))

@@ -146,6 +146,12 @@ def trajectory_files(split: str, root: str | Path | None = None) -> list[Path]:
     return sorted((resolve_root(root) / "json_2.1.0" / split).glob("*/*/traj_data.json"))
 
 
+def floor_plan_of(path: str | Path) -> str:
+    """The floor plan of a trajectory file from its task folder's name (``...-Cabinet-424`` ->
+    ``FloorPlan424``), without reading the file."""
+    return "FloorPlan" + Path(path).parent.parent.name.rsplit("-", 1)[-1]
+
+
 def iter_trajectories(split: str, root: str | Path | None = None, limit: int | None = None,
                       files: list[Path] | None = None) -> Iterator[Trajectory | AlfredDataError]:
     """Every trajectory of a split (sorted by folder, or in the order of ``files``); a bad file

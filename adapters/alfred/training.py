@@ -19,14 +19,15 @@ from collections.abc import Callable, Iterator
 import numpy as np
 from tqdm.auto import tqdm
 
-from adapters.alfred.data import AlfredDataError, iter_trajectories, load_floor_plan, trajectory_files
+from adapters.alfred.data import (AlfredDataError, floor_plan_of, iter_trajectories, load_floor_plan,
+                                 trajectory_files)
 from adapters.alfred.episodes import AlfredEpisode, EpisodeError, build_episodes, read_episodes
 from adapters.alfred.geometry import integrate
 from adapters.alfred.scene import build_scene
 from adapters.alfred.task import AlfredNavTask
 from adapters.film.planner import canvas_request, instruction_of
 from film_pip.data import DatasetBuilder, PlanDataset
-from film_pip.grid import gaussian_blob
+from film_pip.grid import gaussian_blob, turns_to_face_up
 from film_pip.types import SPECIAL_LABELS
 
 
@@ -36,9 +37,10 @@ def instruction_text(ep: AlfredEpisode) -> str:
 
 def train_episodes(world, data, log: Callable[[str], None]) -> Iterator[tuple[AlfredEpisode, object]]:
     """(episode, scene) pairs from the episode file or the train split, ``data.episodes`` at most."""
+    held = set(world.config.holdout_floor_plans)
     if data.episodes_file:
         items = [e for e in read_episodes(data.episodes_file)]
-        eps = [e for e in items if not isinstance(e, EpisodeError)]
+        eps = [e for e in items if not isinstance(e, EpisodeError) and e.floor_plan not in held]
         for bad in (e for e in items if isinstance(e, EpisodeError)):
             log(f"skipped: {bad}")
         rng = random.Random(data.seed)
@@ -46,7 +48,7 @@ def train_episodes(world, data, log: Callable[[str], None]) -> Iterator[tuple[Al
         for ep in eps[: data.episodes]:
             yield ep, world.scene(ep)
         return
-    files = trajectory_files("train", world.root)
+    files = [f for f in trajectory_files("train", world.root) if floor_plan_of(f) not in held]
     random.Random(data.seed).shuffle(files)
     n = 0
     for traj in iter_trajectories("train", world.root, files=files):
@@ -82,17 +84,21 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
         if not all(scene.frame.inside(x) for x in cells):
             continue
         picks = {0} | {int(k) for k in rng.integers(0, len(poses), size=max(0, data.states_per_episode - 1))}
+        start_heading = scene.frame.film_o(ep.start_pose.rotation)
         for k, action in enumerate(ep.expert_actions + ["Stop"]):
             if k in picks:
                 request = canvas_request(task.planner_inputs(categories), categories, instruction_text(ep),
-                                         task.visited)
+                                         task.visited, start_heading)
                 path = np.zeros(request.shape, np.uint8)
                 for cell in cells[k:]:
                     path[cell] = 1
                 sigma = 0.0 if task.target_found() else c.goal_sigma
                 goal_cell = task.target_cell if c.goal_at == "object" else cells[-1]
-                builder.add(request.labels, request.label_names, instruction_text(ep), path,
-                            gaussian_blob(request.shape, goal_cell, sigma))
+                goal = gaussian_blob(request.shape, goal_cell, sigma)
+                heading = {"map": None, "agent": request.heading, "instruction": request.instruction_heading}
+                turns = 0 if c.canvas_frame == "map" else turns_to_face_up(heading[c.canvas_frame])
+                builder.add(np.rot90(request.labels, turns), request.label_names,
+                            instruction_text(ep), np.rot90(path, turns), np.rot90(goal, turns))
             if action != "Stop":
                 task.step(action)
     bar.close()

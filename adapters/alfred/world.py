@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from adapters.alfred.data import AlfredDataError, load_floor_plan, load_trajectory, resolve_root
 from adapters.alfred.episodes import AlfredEpisode, EpisodeError, read_episodes
@@ -38,7 +38,23 @@ class AlfredNavWorldConfig(TypedConfig):
                              "object itself (object); saved with the checkpoint, psi reads it")
     train_full_fraction: float = Field(0.25, ge=0, le=1, description="training: share of episodes seen under full "
                                        "observability, so that one checkpoint serves both settings")
-    eval_split: Literal["valid_seen", "valid_unseen"] = Field("valid_seen", description="quick_eval's split")
+    canvas_frame: Literal["map", "agent", "instruction"] = Field(
+        "map", description="training: canvases as the map lies (map), or turned so that the agent faces up "
+                           "as it does now (agent) or as it did when the instruction was given (instruction), "
+                           "where the instruction's left and right are always one side; saved with the "
+                           "checkpoint, the PIP planner turns its canvases the same way")
+    holdout_floor_plans: list[str] = Field(
+        default_factory=list, description="training: train-split floor plans (e.g. FloorPlan20) kept out of "
+                                          "the training set, for eval_split: holdout")
+    eval_split: Literal["valid_seen", "valid_unseen", "holdout"] = Field(
+        "valid_seen", description="quick_eval's split; holdout = the train split's trajectories on "
+                                  "holdout_floor_plans, to choose a step count without the valid splits")
+
+    @model_validator(mode="after")
+    def _holdout_named(self):
+        if self.eval_split == "holdout" and not self.holdout_floor_plans:
+            raise ValueError("world.eval_split=holdout needs world.holdout_floor_plans")
+        return self
 
 
 class AlfredNavWorld:
@@ -75,11 +91,16 @@ class AlfredNavWorld:
         import random
         import tempfile
 
-        from adapters.alfred.data import iter_trajectories
+        from adapters.alfred.data import floor_plan_of, iter_trajectories, trajectory_files
         from adapters.alfred.episodes import build_episodes
 
         if self._eval_episodes is None:  # read once; training calls this every eval_every steps
-            self._eval_episodes = [e for t in iter_trajectories(self.config.eval_split, self.root)
+            held = self.config.eval_split == "holdout"
+            split = "train" if held else self.config.eval_split
+            files = trajectory_files(split, self.root)
+            if held:
+                files = [f for f in files if floor_plan_of(f) in self.config.holdout_floor_plans]
+            self._eval_episodes = [e for t in iter_trajectories(split, self.root, files=files)
                                    if not isinstance(t, AlfredDataError)
                                    for e in build_episodes(t) if not isinstance(e, EpisodeError)]
         eps = list(self._eval_episodes)

@@ -50,7 +50,7 @@ def instruction_of(episode_info: dict) -> str:
 
 
 def canvas_request(inputs: dict, categories: list[str], instruction: str,
-                   visited: np.ndarray | None = None) -> PlanRequest:
+                   visited: np.ndarray | None = None, instruction_heading: float | None = None) -> PlanRequest:
     """FILM's planner_inputs as a 48 x 48 PlanRequest (labels, passable, agent, observed)."""
     (row, col), heading = pose_to_cell(inputs["pose_pred"])
     obstacle = pool_max(np.asarray(inputs["map_pred"], np.float32)) >= 0.5
@@ -73,7 +73,8 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
     passable = ~obstacle
     passable[agent] = True
     return PlanRequest(labels=labels, label_names=names, passable=passable, agent=agent, instruction=instruction,
-                       observed=explored, heading=int(round(heading)) % 360)
+                       observed=explored, heading=int(round(heading)) % 360,
+                       instruction_heading=None if instruction_heading is None else int(round(instruction_heading)) % 360)
 
 
 class FILMPlanner:
@@ -97,6 +98,7 @@ class FILMPlanner:
         self.plan_obj: Plan | None = None
         self.route_end: tuple[int, int] | None = None  # where the current route was meant to end
         self.visited: np.ndarray | None = None
+        self.instruction_heading: float | None = None  # the heading at the episode's first step
         self.found_before = False
         self.look_turns = 0  # quarter turns looking for the goal object where the plan ended
         self.look_arounds = 0
@@ -111,6 +113,8 @@ class FILMPlanner:
         """FILM's action id for this step."""
         started = time.perf_counter()
         (cell, heading) = pose_to_cell(planner_inputs["pose_pred"])
+        if self.instruction_heading is None:
+            self.instruction_heading = heading
         if isinstance(self.backend, FILMFMM):
             action, _ = self.backend.act(planner_inputs, cell, heading)
         else:
@@ -125,7 +129,7 @@ class FILMPlanner:
         if self.visited is None or self.visited.shape != shape:
             self.visited = np.zeros(shape, bool)
         self.visited[canvas_cell] = True
-        request = canvas_request(inputs, self.categories, self.instruction, self.visited)
+        request = canvas_request(inputs, self.categories, self.instruction, self.visited, self.instruction_heading)
         while self.route and self.route[0] == canvas_cell:
             self.route.pop(0)
         found = bool(inputs.get("found_goal"))

@@ -11,6 +11,7 @@ import torch
 from pydantic import Field
 
 from film_pip.config import TypedConfig
+from film_pip.grid import turns_to_face_up
 from film_pip.models.pipeline_pip import PIPPipeline
 from film_pip.planners.base import Planner
 from film_pip.psi import trace_grid4
@@ -60,7 +61,10 @@ class PIPPlanner(Planner):
         self.pipeline = pipeline or PIPPipeline.from_pretrained(
             resolve_checkpoint(self.config.checkpoint), device=self.config.device)
         self.generator = torch.Generator().manual_seed(self.config.seed)
-        self.goal_marks_stand = self.pipeline.meta.get("world", {}).get("goal_at", "stand") == "stand"
+        world = self.pipeline.meta.get("world", {})
+        self.goal_marks_stand = world.get("goal_at", "stand") == "stand"
+        # a checkpoint trained on canvases turned to a heading plans on canvases turned the same way
+        self.canvas_frame = world.get("canvas_frame", "map")
 
     def reset(self, episode_info=None) -> None:
         self.generator.manual_seed(self.config.seed)
@@ -68,19 +72,34 @@ class PIPPlanner(Planner):
     def plan(self, request: PlanRequest) -> Plan:
         return self.plan_batch([request])[0]
 
+    def _turns(self, request: PlanRequest) -> int:
+        if self.canvas_frame == "map":
+            return 0
+        field = "heading" if self.canvas_frame == "agent" else "instruction_heading"
+        heading = getattr(request, field)
+        if heading is None:
+            raise ValueError(f"this checkpoint plans on canvases turned to a heading (canvas_frame: "
+                             f"{self.canvas_frame}); the PlanRequest has no {field}")
+        return turns_to_face_up(heading)
+
     def _paint(self, requests: list[PlanRequest], warm: bool) -> tuple[np.ndarray, int]:
+        """Raw plans (B, P, H, W) in the map's frame, whatever frame the model paints in."""
         pipe = self.pipeline
+        turns = [self._turns(r) for r in requests]
         ids = torch.stack([
-            pipe.label_ids(r.label_names)[torch.as_tensor(r.labels, dtype=torch.long)] for r in requests
+            torch.rot90(pipe.label_ids(r.label_names)[torch.as_tensor(r.labels, dtype=torch.long)], k, (0, 1))
+            for r, k in zip(requests, turns)
         ])
         init = None
         if warm:
-            init = torch.stack([torch.as_tensor(r.previous.raw) for r in requests])  # type: ignore[union-attr]
+            init = torch.stack([torch.rot90(torch.as_tensor(r.previous.raw), k, (1, 2))  # type: ignore[union-attr]
+                                for r, k in zip(requests, turns)])
         plans, calls = pipe(ids, [r.instruction for r in requests], self.config.num_inference_steps,
                             generator=self.generator, init=init,
                             strength=self.config.warm_strength if warm else 1.0,
                             scheduler=self.config.scheduler)
-        return plans.cpu().numpy(), calls
+        raw = plans.cpu().numpy()
+        return np.stack([np.rot90(p, -k, (1, 2)) for p, k in zip(raw, turns)]), calls
 
     def plan_batch(self, requests: list[PlanRequest]) -> list[Plan]:
         if not requests:
