@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import json
 import random
+import re
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -35,6 +37,7 @@ ROWS = {
     "FMM + frontier": ("configs/alfred-nav-fmm.yaml", ["planner.exploration=frontier"]),
     "PIP": ("configs/alfred-nav-pip.yaml", []),
     "PIP - g": ("configs/alfred-nav-pip.yaml", ["planner.checkpoint=runs/alfred-nav-no-g/final"]),
+    "PIP, instruction frame": ("configs/alfred-nav-pip-instruction.yaml", []),
     "expert": ("configs/alfred-nav-fmm.yaml", ["planner.type=expert"]),
 }
 
@@ -83,7 +86,8 @@ def table1(args) -> None:
             for row, (config, overrides) in ROWS.items():
                 if args.rows and row not in args.rows:
                     continue
-                tag = f"alfred-{split}-t{args.trajectories or 'all'}-{obs}-" + row.split(" (")[0].replace(" ", "").replace("-", "minus").replace("+", "plus").lower()
+                name = re.sub(r"[^a-z0-9]", "", row.split(" (")[0].replace("-", "minus").replace("+", "plus").lower())
+                tag = f"alfred-{split}-t{args.trajectories or 'all'}-{obs}-{name}"
                 result = run_row(config, overrides + [f"world.observability={obs}"] + args.overrides, eps, tag, args.fresh)
                 if result is not None:
                     save_row(args, f"{split}, {obs}", row, result)
@@ -97,7 +101,7 @@ def save_row(args, setting: str, row: str, result: dict) -> None:
     settings = data.get("settings", {})
     settings.setdefault(setting, {})[row] = result
     commands = data.get("commands", [])
-    command = "python benchmarks/alfred_bench.py " + " ".join(sys.argv[1:])
+    command = "python benchmarks/alfred_bench.py " + shlex.join(sys.argv[1:])
     name.write_text(json.dumps({
         "machine": machine(), "commands": commands + [command] * (command not in commands),
         "date": time.strftime("%Y-%m-%d"), "trajectories_per_split": args.trajectories or "all",
@@ -138,7 +142,7 @@ def timing(args) -> None:
         print(row, json.dumps(r))
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "alfred-timing.json").write_text(json.dumps({
-        "machine": machine(), "command": "python benchmarks/alfred_bench.py " + " ".join(sys.argv[1:]),
+        "machine": machine(), "command": "python benchmarks/alfred_bench.py " + shlex.join(sys.argv[1:]),
         "date": time.strftime("%Y-%m-%d"), "split": args.split, "observability": args.observability,
         "episodes": len(episodes), "threads": args.threads, "overrides": args.overrides, "rows": rows}, indent=2))
 

@@ -25,7 +25,7 @@ PAPER_T1 = {  # Table 1 of the paper (full ALFRED tasks, so not the same measure
 }
 METRIC_NAMES = {"executed_sr": "executed SR", "path_f1": "path F1", "sr": "SR", "plw_sr": "PLW-SR",
                 "satisfied": "satisfied %"}
-TRAIN_CONFIG = {"alfred-nav": "alfred-nav-pip", "kuka-si": "kuka-stack", "kuka-onehot": "kuka-stack-onehot", "kuka-bc": "kuka-bc"}
+TRAIN_CONFIG = {"alfred-nav": "alfred-nav-pip", "alfred-nav-instruction": "alfred-nav-pip-instruction", "kuka-si": "kuka-stack", "kuka-onehot": "kuka-stack-onehot", "kuka-bc": "kuka-bc"}
 PAPER_NAME = {"PIP": "Ours", "PIP - o": "Ours - o", "PIP - g": "Ours - g"}
 
 
@@ -248,7 +248,7 @@ def main() -> None:
         lines += ["## Learning curves", "",
                   "Held-out figures of the EMA weights (5 DDIM steps), logged during `film-pip train` every "
                   "`train.eval_every` steps on `train.eval_episodes` fresh episodes (CompILE: executed SR and path "
-                  "F1; ALFRED: SR on valid_seen; Kuka: satisfied constraints, multi stack); wall time on this CPU."] + curves + [""]
+                  "F1; ALFRED: SR on the world's `eval_split`, valid_seen for alfred-nav and held-out train-split floor plans for alfred-nav-instruction; Kuka: satisfied constraints, multi stack); wall time on this CPU."] + curves + [""]
     (ROOT / "benchmarks" / "RESULTS.md").write_text("\n".join(lines).rstrip() + "\n")
     print("wrote benchmarks/RESULTS.md")
 

@@ -236,3 +236,20 @@ def test_holdout_floor_plans_stay_out_of_training_and_feed_quick_eval():
     assert floor_plan_of(files[0]) == load_trajectory(files[0]).floor_plan
     with pytest.raises(ValueError, match="holdout_floor_plans"):
         AlfredNavWorldConfig(eval_split="holdout")
+
+
+@pytest.mark.parametrize("config, frame", [("alfred-nav-pip.yaml", "map"),
+                                           ("alfred-nav-pip-instruction.yaml", "instruction")])
+def test_shipped_alfred_checkpoints_play_unseen_episodes_without_collisions(tmp_path, config, frame):
+    from adapters.alfred.world import AlfredNavWorld
+    from film_pip.config import load_config
+    from film_pip.planners import build_planner
+
+    cfg = load_config(Path(__file__).resolve().parent.parent / "configs" / config)
+    planner = build_planner(cfg.planner)
+    assert planner.canvas_frame == frame  # read from the checkpoint, as it was trained
+    world = AlfredNavWorld(cfg.world)
+    traj = next(t for t in iter_trajectories("valid_unseen", limit=2) if not isinstance(t, AlfredDataError))
+    eps = [e for e in build_episodes(traj) if not isinstance(e, EpisodeError)][:2]
+    summary = world.evaluate(planner, eps, output=tmp_path / "res.jsonl", progress=False, log=lambda _: None)
+    assert summary["episodes"] == 2 and summary["collisions"] == 0

@@ -41,7 +41,7 @@ def resolve_checkpoint(spec: str) -> Path:
     if not (path / "planner_config.json").is_file():
         raise FileNotFoundError(
             f"planner.checkpoint={spec!r}: no PIP checkpoint at {path}; train one with "
-            "`film-pip train CONFIG` or name a shipped one (builtin:compile-mo1g, builtin:compile-p-mo2g, builtin:alfred-nav)"
+            "`film-pip train CONFIG` or name a shipped one (builtin:compile-mo1g, builtin:compile-p-mo2g, builtin:alfred-nav, builtin:alfred-nav-instruction)"
         )
     return path
 
