@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from film_pip.grid import Cell
+from film_pip.grid import Cell, turns_to_face_up
 
 # Labels every canvas uses besides object names.
 FREE, OBSTACLE, AGENT, UNKNOWN = "free", "obstacle", "agent", "unknown"
@@ -42,6 +42,18 @@ class PlanRequest:
     @property
     def shape(self) -> tuple[int, int]:
         return tuple(self.labels.shape)  # type: ignore[return-value]
+
+    def turns_to(self, canvas_frame: str) -> int:
+        """The ``np.rot90`` quarter turns that bring this canvas into ``canvas_frame``: ``map`` (as it
+        lies), ``agent`` (the agent faces up) or ``instruction`` (it faces up as when the instruction
+        was given)."""
+        if canvas_frame == "map":
+            return 0
+        field = {"agent": "heading", "instruction": "instruction_heading"}[canvas_frame]
+        heading = getattr(self, field)
+        if heading is None:
+            raise ValueError(f"a canvas in the {canvas_frame!r} frame needs the PlanRequest's {field}")
+        return turns_to_face_up(heading)
 
     def label_grid(self) -> np.ndarray:
         """(H, W) array of label names."""

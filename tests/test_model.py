@@ -264,7 +264,7 @@ def test_agent_frame_checkpoint_plans_the_same_on_a_turned_map(tiny_model_cfg, o
         paths[frame] = (np.rot90(pa), planner.plan(b).path_map)
     np.testing.assert_allclose(*paths["agent"], atol=1e-5)
     assert np.abs(paths["map"][0] - paths["map"][1]).max() > 1e-3
-    with pytest.raises(ValueError, match="heading"):
+    with pytest.raises(ValueError, match="heading"):  # the agent frame without a heading
         PIPPlanner(PIPConfig(num_inference_steps=2), pipeline=PIPPipeline.create(
             tiny_model_cfg, onehot_encoder, ["apple"], (16, 16), meta={"world": {"canvas_frame": "agent"}})
         ).plan(request(labels, (3, 5), None))

@@ -27,7 +27,7 @@ from adapters.alfred.scene import build_scene
 from adapters.alfred.task import AlfredNavTask
 from adapters.film.planner import canvas_request, instruction_of
 from film_pip.data import DatasetBuilder, PlanDataset
-from film_pip.grid import gaussian_blob, turns_to_face_up
+from film_pip.grid import gaussian_blob
 from film_pip.types import SPECIAL_LABELS
 
 
@@ -95,8 +95,7 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
                 sigma = 0.0 if task.target_found() else c.goal_sigma
                 goal_cell = task.target_cell if c.goal_at == "object" else cells[-1]
                 goal = gaussian_blob(request.shape, goal_cell, sigma)
-                heading = {"map": None, "agent": request.heading, "instruction": request.instruction_heading}
-                turns = 0 if c.canvas_frame == "map" else turns_to_face_up(heading[c.canvas_frame])
+                turns = request.turns_to(c.canvas_frame)
                 builder.add(np.rot90(request.labels, turns), request.label_names,
                             instruction_text(ep), np.rot90(path, turns), np.rot90(goal, turns))
             if action != "Stop":

@@ -11,7 +11,6 @@ import torch
 from pydantic import Field
 
 from film_pip.config import TypedConfig
-from film_pip.grid import turns_to_face_up
 from film_pip.models.pipeline_pip import PIPPipeline
 from film_pip.planners.base import Planner
 from film_pip.psi import trace_grid4
@@ -72,20 +71,10 @@ class PIPPlanner(Planner):
     def plan(self, request: PlanRequest) -> Plan:
         return self.plan_batch([request])[0]
 
-    def _turns(self, request: PlanRequest) -> int:
-        if self.canvas_frame == "map":
-            return 0
-        field = "heading" if self.canvas_frame == "agent" else "instruction_heading"
-        heading = getattr(request, field)
-        if heading is None:
-            raise ValueError(f"this checkpoint plans on canvases turned to a heading (canvas_frame: "
-                             f"{self.canvas_frame}); the PlanRequest has no {field}")
-        return turns_to_face_up(heading)
-
     def _paint(self, requests: list[PlanRequest], warm: bool) -> tuple[np.ndarray, int]:
         """Raw plans (B, P, H, W) in the map's frame, whatever frame the model paints in."""
         pipe = self.pipeline
-        turns = [self._turns(r) for r in requests]
+        turns = [r.turns_to(self.canvas_frame) for r in requests]
         ids = torch.stack([
             torch.rot90(pipe.label_ids(r.label_names)[torch.as_tensor(r.labels, dtype=torch.long)], k, (0, 1))
             for r, k in zip(requests, turns)
