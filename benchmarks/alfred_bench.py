@@ -15,7 +15,6 @@ import argparse
 import json
 import random
 import re
-import shlex
 import sys
 import time
 from pathlib import Path
@@ -27,7 +26,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from adapters.alfred.data import AlfredDataError, iter_trajectories, trajectory_files  # noqa: E402
 from adapters.alfred.episodes import EpisodeError, build_episodes, episode_line  # noqa: E402
 from adapters.alfred.world import AlfredNavWorld  # noqa: E402
-from compile_bench import RESULTS, machine  # noqa: E402
+from compile_bench import RESULTS, invocation, machine  # noqa: E402
 from film_pip.config import load_config  # noqa: E402
 from film_pip.planners import build_planner  # noqa: E402
 
@@ -101,7 +100,7 @@ def save_row(args, setting: str, row: str, result: dict) -> None:
     settings = data.get("settings", {})
     settings.setdefault(setting, {})[row] = result
     commands = data.get("commands", [])
-    command = "python benchmarks/alfred_bench.py " + shlex.join(sys.argv[1:])
+    command = invocation()
     name.write_text(json.dumps({
         "machine": machine(), "commands": commands + [command] * (command not in commands),
         "date": time.strftime("%Y-%m-%d"), "trajectories_per_split": args.trajectories or "all",
@@ -142,7 +141,7 @@ def timing(args) -> None:
         print(row, json.dumps(r))
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "alfred-timing.json").write_text(json.dumps({
-        "machine": machine(), "command": "python benchmarks/alfred_bench.py " + shlex.join(sys.argv[1:]),
+        "machine": machine(), "command": invocation(),
         "date": time.strftime("%Y-%m-%d"), "split": args.split, "observability": args.observability,
         "episodes": len(episodes), "threads": args.threads, "overrides": args.overrides, "rows": rows}, indent=2))
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import shlex
 import statistics
 import subprocess
 import sys
@@ -33,6 +34,11 @@ RESULTS = ROOT / "benchmarks" / "results"
 EPISODES = ROOT / "benchmarks" / "episodes"
 SEEDS = {"mo1g": 100, "p-mo2g": 200}
 HELDOUT_SEEDS = {"mo1g": 101, "p-mo2g": 201}
+
+
+def invocation() -> str:
+    """This run's command line, quoted so that it can be pasted back (row names hold spaces)."""
+    return f"python benchmarks/{Path(sys.argv[0]).name} " + shlex.join(sys.argv[1:])
 
 
 def machine() -> str:
@@ -83,7 +89,7 @@ def ordered(rows: dict, first) -> dict:
 
 def save(name: str, payload: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
-    payload = {"machine": machine(), "command": "python benchmarks/compile_bench.py " + " ".join(sys.argv[1:]),
+    payload = {"machine": machine(), "command": invocation(),
                "date": time.strftime("%Y-%m-%d"), **payload}
     (RESULTS / f"{name}.json").write_text(json.dumps(payload, indent=2))
 

@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from adapters.kuka.episodes import generate_episode  # noqa: E402
 from adapters.kuka.world import KukaWorld  # noqa: E402
-from compile_bench import RESULTS, machine, ordered  # noqa: E402
+from compile_bench import RESULTS, invocation, machine, ordered  # noqa: E402
 from film_pip.config import load_config  # noqa: E402
 from film_pip.planners import build_planner  # noqa: E402
 
@@ -89,7 +89,7 @@ def table3(args) -> None:
             data.setdefault("cells", {}).setdefault(row, {})[f"{mode} {task}"] = summary
             data["cells"] = ordered(data["cells"], ROWS)
             commands = data.get("commands", [])
-            command = "python benchmarks/kuka_bench.py " + " ".join(sys.argv[1:])
+            command = invocation()
             data.update({"machine": machine(), "date": time.strftime("%Y-%m-%d"), "episodes_per_cell": args.n,
                          "seed": args.seed, "commands": commands + [command] * (command not in commands),
                          "paper": PAPER})

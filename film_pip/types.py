@@ -49,10 +49,10 @@ class PlanRequest:
         was given)."""
         if canvas_frame == "map":
             return 0
-        field = {"agent": "heading", "instruction": "instruction_heading"}[canvas_frame]
-        heading = getattr(self, field)
+        attr = {"agent": "heading", "instruction": "instruction_heading"}[canvas_frame]
+        heading = getattr(self, attr)
         if heading is None:
-            raise ValueError(f"a canvas in the {canvas_frame!r} frame needs the PlanRequest's {field}")
+            raise ValueError(f"a canvas in the {canvas_frame!r} frame needs the PlanRequest's {attr}")
         return turns_to_face_up(heading)
 
     def label_grid(self) -> np.ndarray:
