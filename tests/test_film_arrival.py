@@ -2,7 +2,9 @@
 
 import numpy as np
 
-from adapters.film.arrival import chosen_instance, fine_centre, frontier_leg, last_leg, standing_cells
+from adapters.film.arrival import (Instance, chosen_instance, fine_centre, frontier_leg, stand_for,
+                                   weighted_instances)
+from adapters.film.conventions import ROTATE_LEFT, ROTATE_RIGHT, STOP, face_heading
 from film_pip.types import Plan
 
 
@@ -13,24 +15,32 @@ def one_hot(shape, *cells):
     return m
 
 
+def single(instance, weight=1.0):
+    rows, cols = np.nonzero(instance)
+    return Instance(instance, (float(rows.mean()), float(cols.mean())), weight)
+
+
 def test_last_leg_leaves_the_diagonal_for_a_cell_that_sees_the_object_squarely():
     passable = np.ones((12, 12), bool)
     instance = one_hot((12, 12), (3, 3))
     passable[instance] = False
     agent = (7, 7)  # on the diagonal, 1.4 m away
-    leg = last_leg(passable, agent, instance)
+    leg, facing = stand_for(passable, agent, [single(instance)], heading=0.0)
     assert leg, "the agent must move off the diagonal"
     end = leg[-1]
-    assert standing_cells(instance, (3.0, 3.0), 1.25, 30.0)[end]
+    assert np.hypot(end[0] - 3, end[1] - 3) * 0.25 <= 1.25
     angle = np.degrees(np.arctan2(3 - end[0], 3 - end[1]))
-    assert abs((angle + 45) % 90 - 45) <= 30
+    assert abs((angle - facing + 180) % 360 - 180) <= 30
     assert all(passable[c] for c in leg)
 
 
-def test_last_leg_is_empty_where_the_agent_already_stands_well():
+def test_last_leg_is_empty_where_the_agent_already_stands_well_and_faces_the_object():
     passable = np.ones((12, 12), bool)
     instance = one_hot((12, 12), (3, 3))
-    assert last_leg(passable, (3, 6), instance) == []
+    leg, facing = stand_for(passable, (3, 6), [single(instance)], heading=90.0)
+    assert leg == [] and facing == 180  # the object is at -column: o = 180
+    assert face_heading(90.0, facing) == ROTATE_LEFT and face_heading(180.0, facing) == STOP
+    assert face_heading(270.0, facing) == ROTATE_RIGHT
 
 
 def test_last_leg_never_crosses_a_known_obstacle():
@@ -38,8 +48,46 @@ def test_last_leg_never_crosses_a_known_obstacle():
     passable[:, 5] = False  # a wall with one gap
     passable[10, 5] = True
     instance = one_hot((12, 12), (2, 1))
-    leg = last_leg(passable, (2, 8), instance, reach_m=0.75)  # every standing cell is behind the wall
+    leg, _ = stand_for(passable, (2, 8), [single(instance)], heading=0.0, reach_m=0.75)  # all behind the wall
     assert leg and all(passable[c] for c in leg) and (10, 5) in leg
+
+
+def test_a_stop_between_two_likely_instances_reaches_both():
+    passable = np.ones((16, 16), bool)
+    a, b = one_hot((16, 16), (4, 4)), one_hot((16, 16), (4, 8))  # a metre apart
+    passable[a | b] = False
+    agent = (12, 4)
+    alone, _ = stand_for(passable, agent, [single(a)], heading=270.0)
+    both, facing = stand_for(passable, agent, [single(a), single(b, 0.6)], heading=270.0)
+    end = both[-1]
+    for centre in ((4, 4), (4, 8)):
+        assert np.hypot(end[0] - centre[0], end[1] - centre[1]) * 0.25 <= 1.25
+        angle = np.degrees(np.arctan2(centre[0] - end[0], centre[1] - end[1]))
+        assert abs((angle - facing + 180) % 360 - 180) <= 45
+    assert len(alone) < len(both)  # hedging costs steps, so it is not done for one instance
+
+
+def test_weighted_instances_put_the_chosen_one_first_and_keep_those_with_goal_weight():
+    goal = one_hot((12, 12), (1, 1), (1, 5), (10, 10))
+    goal_map = np.zeros((12, 12), np.float32)
+    goal_map[1, 2], goal_map[2, 5], goal_map[10, 10] = 0.9, 0.5, 0.05
+    plan = Plan(path_map=np.zeros((12, 12)), goal_map=goal_map, waypoints=[(5, 5)], actions=[])
+    fine = np.kron(goal, np.ones((5, 5), bool))
+    got = weighted_instances(goal, fine, plan, (5, 5), 5)
+    assert [round(i.weight, 2) for i in got] == [1.0, 0.56]
+    assert got[0].mask[1, 1] and got[1].mask[1, 5]
+    assert [i.weight for i in weighted_instances(goal, fine, None, (9, 9), 5)] == [1.0]
+
+
+def test_a_second_choice_is_reached_besides_the_first_never_instead():
+    passable = np.ones((16, 16), bool)
+    a, b, c = one_hot((16, 16), (4, 4)), one_hot((16, 16), (12, 12)), one_hot((16, 16), (12, 8))
+    passable[a | b | c] = False
+    leg, facing = stand_for(passable, (8, 8), [single(a), single(b, 0.9), single(c, 0.9)], heading=0.0)
+    end = leg[-1] if leg else (8, 8)
+    assert np.hypot(end[0] - 4, end[1] - 4) * 0.25 <= 1.25  # b and c together outweigh a, but a comes first
+    angle = np.degrees(np.arctan2(4 - end[0], 4 - end[1]))
+    assert abs((angle - facing + 180) % 360 - 180) <= 45
 
 
 def test_chosen_instance_follows_the_plans_goal_channel_not_the_agent():

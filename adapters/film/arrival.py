@@ -1,11 +1,13 @@
 """What psi does in the FILM slot where a plan ends: the last leg to the goal object, or a search.
 
 Last leg. A painted plan ends near where the model thinks the agent should stand. Once the goal object is on
-the map, psi picks the instance of it that the plan went for and walks, on cells not known to be
-obstacles, to the nearest cell that sees it squarely: within ``reach_m`` and at most
-``max_off_axis_deg`` off one of the four headings. The agent turns in 90 degree steps, so an object
-on the diagonal (45 degrees off every heading) is a coin toss for the +-45 degree rule; a cell that
-sees it closer to straight on is not.
+the map, psi takes the instance the plan went for (the one nearest the goal channel's peak) and walks,
+on cells not known to be obstacles, to the nearest pose whose stop reaches it: within ``reach_m``,
+facing it. Where the channel also puts weight on other instances, it prefers a pose that reaches
+them as well (between two instances a metre apart, one that reaches both): the model's second
+choice is then covered at no risk to its first. The agent turns in 90 degree steps, so an object on the diagonal
+(45 degrees off every heading) is a coin toss for the +-45 degree rule; views closer to straight on
+are worth more.
 
 Search. A plan that ends without the object in sight went where the model believed it to be. After
 looking around, the agent asks for a new plan from the map it revealed; if that plan stays put, psi
@@ -13,6 +15,8 @@ walks to the nearest frontier (a free cell next to unknown space) and looks agai
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
@@ -49,18 +53,6 @@ def fine_centre(goal_fine: np.ndarray, instance: np.ndarray, pool: int) -> tuple
     return (float(rows.mean()) - half) / pool, (float(cols.mean()) - half) / pool
 
 
-def standing_cells(instance: np.ndarray, centre: tuple[float, float], reach_m: float,
-                   max_off_axis_deg: float) -> np.ndarray:
-    """Cells within ``reach_m`` of ``centre`` (canvas coordinates) that see it at most
-    ``max_off_axis_deg`` off a heading, and are not the object itself."""
-    shape = instance.shape
-    rr, cc = np.indices(shape)
-    near = np.hypot(rr - centre[0], cc - centre[1]) * CELL_M <= reach_m
-    angle = np.degrees(np.arctan2(centre[0] - rr, centre[1] - cc))
-    square = np.abs((angle + 45.0) % 90.0 - 45.0) <= max_off_axis_deg
-    return near & square & ~instance
-
-
 def walk_to_nearest(passable: np.ndarray, agent: Cell, targets: np.ndarray) -> list[Cell] | None:
     """Waypoints (without the agent's cell) of a shortest walk to the nearest reachable ``targets``
     cell; [] when the agent stands on one, None when none can be reached."""
@@ -76,19 +68,86 @@ def walk_to_nearest(passable: np.ndarray, agent: Cell, targets: np.ndarray) -> l
     return list(path[1:]) if path else None
 
 
-def last_leg(passable: np.ndarray, agent: Cell, instance: np.ndarray, centre: tuple[float, float] | None = None,
-             reach_m: float = 1.25, max_off_axis_deg: float = 30.0) -> list[Cell]:
-    """Waypoints (without the agent's cell) to the nearest good standing cell of ``instance``, whose
-    centre is ``centre`` (default: the mean of its cells); empty when the agent already stands on
-    one, or none can be reached. Failing a square view, any cell within reach will do."""
-    if centre is None:
-        rows, cols = np.nonzero(instance)
-        centre = (float(rows.mean()), float(cols.mean()))
-    for limit in (max_off_axis_deg, 45.0):
-        leg = walk_to_nearest(passable, agent, standing_cells(instance, centre, reach_m, limit))
-        if leg is not None:
-            return leg
-    return []
+@dataclass
+class Instance:
+    """One connected part of the goal-object mask on the canvas, where its centre is, and how much
+    the plan's goal channel puts on it, relative to its peak."""
+
+    mask: np.ndarray
+    centre: tuple[float, float]
+    weight: float
+
+
+def weighted_instances(goal: np.ndarray, goal_fine: np.ndarray, plan: Plan | None, agent: Cell, pool: int,
+                       min_weight: float = 0.1) -> list[Instance]:
+    """The goal object's instances that the plan may have gone for, the one it went for first
+    (``chosen_instance``, weight 1). With a goal channel, each other instance weighs the channel's
+    peak on and around it, relative to the channel's peak; those under ``min_weight`` are dropped."""
+    chosen = chosen_instance(goal, plan, agent)
+    instances = [Instance(chosen, fine_centre(goal_fine, chosen, pool), 1.0)]
+    goal_map = plan.goal_map if plan is not None else None
+    if goal_map is None or float(goal_map.max()) <= 0.0:
+        return instances
+    parts, count = ndimage.label(goal & ~chosen, structure=EIGHT_CONNECTED)
+    for k in range(1, count + 1):
+        mask = parts == k
+        weight = float(goal_map[ndimage.binary_dilation(mask, EIGHT_CONNECTED)].max() / goal_map.max())
+        if weight >= min_weight:
+            instances.append(Instance(mask, fine_centre(goal_fine, mask, pool), min(weight, 0.99)))
+    return instances
+
+
+HEADINGS = (0, 90, 180, 270)  # FILM's o: 0 faces +column, 90 faces +row
+VIEW_QUALITY = ((30.0, 1.0), (40.0, 0.9), (45.0, 0.5))  # off-axis limit, worth of such a view
+MUST_REACH = 10.0  # more than all the other instances' worth: they are reached besides the first, never instead
+
+
+def view_scores(instances: list[Instance], shape: tuple[int, int], reach_m: float) -> np.ndarray:
+    """(4, H, W): for each heading and standing cell, the weight of the instances that a stop there
+    would count as reaching (within ``reach_m``, within 45 degrees of the heading), with views
+    closer to straight on worth more. A pose that does not reach the first instance (the one the
+    plan went for) scores below every pose that does."""
+    rr, cc = np.indices(shape)
+    scores = np.zeros((len(HEADINGS),) + tuple(shape))
+    for i, inst in enumerate(instances):
+        near = (np.hypot(rr - inst.centre[0], cc - inst.centre[1]) * CELL_M <= reach_m) & ~inst.mask
+        angle = np.degrees(np.arctan2(inst.centre[0] - rr, inst.centre[1] - cc))
+        for k, heading in enumerate(HEADINGS):
+            off = np.abs((angle - heading + 180.0) % 360.0 - 180.0)
+            worth = np.zeros(shape)
+            for limit, value in reversed(VIEW_QUALITY):
+                worth[off <= limit] = value
+            scores[k] += inst.weight * worth * near
+            if i == 0:  # the instance the plan went for
+                scores[k] += MUST_REACH * ((worth > 0) & near)
+    return scores
+
+
+def quarter_turns(heading: float, target: int) -> int:
+    """Quarter turns from ``heading`` to ``target`` the short way round (0, 1 or 2)."""
+    k = int(round((target - heading) / 90.0)) % 4
+    return min(k, 4 - k)
+
+
+def stand_for(passable: np.ndarray, agent: Cell, instances: list[Instance], heading: float,
+              reach_m: float = 1.25) -> tuple[list[Cell], int] | None:
+    """Where to stop and which way to face: of the reachable poses that reach the first of
+    ``instances``, the one that also reaches the most weight of the others (between two likely
+    instances, one that reaches both); the nearest such pose, with the fewest turns. Returns the waypoints there (without the agent's cell; [] when the agent stands
+    on it) and the heading; None when no reachable cell sees any instance."""
+    grid = passable.copy()
+    grid[agent] = True
+    dist = bfs_distances(grid, agent)
+    scores = view_scores(instances, passable.shape, reach_m)
+    scores[:, dist < 0] = 0.0
+    best = float(scores.max())
+    if best <= 0.0:
+        return None
+    ks, rows, cols = np.nonzero(scores >= best - 1e-6)
+    order = min(range(len(ks)), key=lambda i: (dist[rows[i], cols[i]], quarter_turns(heading, HEADINGS[ks[i]])))
+    cell = (int(rows[order]), int(cols[order]))
+    path = canonical_path(grid, agent, cell) if cell != agent else [agent]
+    return list(path[1:]), HEADINGS[ks[order]]
 
 
 def frontier_leg(passable: np.ndarray, observed: np.ndarray, agent: Cell, min_steps: int = 2) -> list[Cell]:

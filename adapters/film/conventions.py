@@ -61,3 +61,11 @@ def face_then_stop(goal: np.ndarray, cell: tuple[int, int], heading: float) -> i
         return STOP
     action = turn_or_go(heading, cell, target)
     return STOP if action == MOVE_AHEAD else action
+
+
+def face_heading(heading: float, target: float) -> int:
+    """Turn towards heading ``target`` (degrees, FILM's o), the short way round; Stop once faced."""
+    k = int(round((target - heading) / TURN_ANGLE)) % 4
+    if k == 0:
+        return STOP
+    return ROTATE_RIGHT if k == 3 else ROTATE_LEFT  # RotateLeft raises o

@@ -13,8 +13,8 @@ The backend is any registered planner:
   waypoint of the plan is turned into FILM's action by FILM's own turn rule. It replans when the
   route runs out, when the next cell turns out blocked, or when the goal is first seen; psi's
   routes never enter a known obstacle. Where a plan ends (``adapters/film/arrival.py``): with the
-  goal object seen, psi walks the last leg to a cell that sees the instance the plan went for
-  squarely, faces it and stops; with it unseen, the agent looks around, asks for a new plan, and
+  goal object seen, psi walks the last leg to the pose that reaches the instances the plan's goal
+  channel went for (between two, one that reaches both), faces the way it says and stops; with it unseen, the agent looks around, asks for a new plan, and
   walks to the nearest frontier when that plan stays put.
 """
 
@@ -27,10 +27,10 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from adapters.film.conventions import (ROTATE_LEFT, STOP, face_then_stop, pose_to_cell,
+from adapters.film.conventions import (ROTATE_LEFT, STOP, face_heading, face_then_stop, pose_to_cell,
                                        turn_or_go)
 from adapters.film.fmm_backend import FILMFMM
-from adapters.film.arrival import chosen_instance, fine_centre, frontier_leg, last_leg
+from adapters.film.arrival import frontier_leg, stand_for, weighted_instances
 from film_pip.planners.base import Planner, build_planner
 from mapping.canvas import pool_max
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
@@ -154,20 +154,24 @@ class FILMPlanner:
         self.stats["repairs"] += plan.repairs
 
     def _arrive(self, request: PlanRequest, inputs: dict, cell: tuple[int, int], heading: float) -> int:
-        """At the plan's end. With the goal object in sight: walk the last leg to a standing cell of
-        the object instance the plan went for, face it and stop. Without it (the plan went where the
+        """At the plan's end. With the goal object in sight: walk the last leg to the pose that
+        reaches the instances the plan went for, face the way it says and stop. Without it (the plan went where the
         object was believed to be): look around, a quarter turn at a time; a full turn that does
         not find it ends in one more plan from the map it revealed, then Stop."""
         goal = np.asarray(inputs.get("goal", np.zeros(1))) > 0.5
         if inputs.get("found_goal") and goal.any():
-            instance = chosen_instance(pool_max(goal), self.plan_obj, request.agent)
-            if self.last_legs < self.max_last_legs:
-                leg = last_leg(request.passable, request.agent, instance, fine_centre(goal, instance, POOL))
-                if leg:
+            instances = weighted_instances(pool_max(goal), goal, self.plan_obj, request.agent, POOL)
+            stand = stand_for(request.passable, request.agent, instances, heading)
+            if stand is not None:
+                leg, facing = stand
+                if not leg:
+                    return face_heading(heading, facing)
+                if self.last_legs < self.max_last_legs:
                     self.last_legs += 1
                     self.route, self.route_end = leg, leg[-1]
                     return self._towards(self.route[0], cell, heading)
-            return face_then_stop(goal & np.kron(instance, np.ones((POOL, POOL), bool)), cell, heading)
+            top = max(instances, key=lambda inst: inst.weight).mask
+            return face_then_stop(goal & np.kron(top, np.ones((POOL, POOL), bool)), cell, heading)
         if self.look_turns < 3:
             self.look_turns += 1
             return ROTATE_LEFT
