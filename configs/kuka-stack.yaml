@@ -41,6 +41,12 @@ train:
   warmup_steps: 100
   ema_decay: 0.995
   positive_weight: 4.0
+  # the plan is decided at the first step, from pure noise; drawn uniformly, the noisy plan shows
+  # the path at most timesteps and the sentences were never grounded (8 in 50 moves right after 2500
+  # steps). The noisiest 5 % drawn 100 times as often: 87 % right after 600 single-mode steps
+  timestep_bias: later
+  timestep_bias_multiplier: 100
+  timestep_bias_portion: 0.05
   checkpoint_every: 100
   eval_every: 500
   eval_episodes: 32

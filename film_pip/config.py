@@ -89,6 +89,13 @@ class TrainConfig(StrictModel):
     positive_weight: float = Field(
         4.0, ge=0, description="extra loss weight on path/goal cells, which are sparse"
     )
+    timestep_bias: Literal["none", "later", "earlier"] = Field(
+        "none", description="draw the noisiest ('later') or the least noisy timesteps more often, as in "
+        "diffusers' SDXL training example")
+    timestep_bias_multiplier: float = Field(
+        1.0, gt=0, description="how much more often the biased timesteps are drawn")
+    timestep_bias_portion: float = Field(
+        0.25, gt=0, le=1, description="the share of the timesteps that timestep_bias favours")
     checkpoint_every: int = Field(250, ge=1)
     eval_every: int = Field(0, ge=0, description="steps between held-out SR checks (0 = off)")
     eval_episodes: int = Field(128, ge=1)

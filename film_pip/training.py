@@ -26,7 +26,7 @@ from safetensors.torch import load_file, save_file
 from tqdm.auto import tqdm
 
 from film_pip import registry
-from film_pip.config import ExperimentConfig, dump_config
+from film_pip.config import ExperimentConfig, TrainConfig, dump_config
 from film_pip.data import PlanDataset
 from film_pip.models.pipeline_pip import PIPPipeline, num_parameters
 from film_pip.text_encoders import build_text_encoder
@@ -42,8 +42,25 @@ def plan_targets(dataset: PlanDataset, idx: torch.Tensor, channels: int) -> torc
     return x0 * 2.0 - 1.0
 
 
+def timestep_weights(tc: TrainConfig, num_timesteps: int) -> torch.Tensor | None:
+    """Sampling weights over the training timesteps, or None for uniform.
+
+    The plan is decided at the first denoising step, from pure noise: below that noise level the
+    noisy plan already shows where the path goes and the instruction can be ignored. 'later' draws
+    the noisiest ``timestep_bias_portion`` of the timesteps ``timestep_bias_multiplier`` times as often.
+    """
+    if tc.timestep_bias == "none" or tc.timestep_bias_multiplier == 1.0:
+        return None
+    weights = torch.ones(num_timesteps)
+    span = max(1, int(round(num_timesteps * tc.timestep_bias_portion)))
+    favoured = slice(num_timesteps - span, None) if tc.timestep_bias == "later" else slice(0, span)
+    weights[favoured] *= tc.timestep_bias_multiplier
+    return weights / weights.sum()
+
+
 def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, generator: torch.Generator,
-                   positive_weight: float, device: torch.device) -> torch.Tensor:
+                   positive_weight: float, device: torch.device,
+                   timestep_weights: torch.Tensor | None = None) -> torch.Tensor:
     sched = pipe.scheduler
     x0 = plan_targets(dataset, idx, pipe.plan_channels).to(device)
     noise = torch.randn(x0.shape, generator=generator).to(device)
@@ -51,7 +68,11 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
         t = torch.full((x0.shape[0],), pipe.regression_timestep, device=device)
         noisy = torch.zeros_like(x0)
     else:
-        t = torch.randint(0, sched.config.num_train_timesteps, (x0.shape[0],), generator=generator).to(device)
+        if timestep_weights is None:
+            t = torch.randint(0, sched.config.num_train_timesteps, (x0.shape[0],), generator=generator)
+        else:
+            t = torch.multinomial(timestep_weights, x0.shape[0], replacement=True, generator=generator)
+        t = t.to(device)
         noisy = sched.add_noise(x0, noise, t)
     labels = torch.from_numpy(dataset.labels[idx.numpy()].astype("int64")).to(device)
     canvas = pipe.encode_canvas(labels)
@@ -188,6 +209,7 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
     device = accelerator.device
     ema.to(device)
 
+    t_weights = timestep_weights(tc, pipe.scheduler.config.num_train_timesteps)
     ckpt = Checkpointer(out)
     start, wall_before = 0, 0.0
     if resume and (latest := ckpt.latest()) is not None:
@@ -207,7 +229,7 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
         gen = torch.Generator().manual_seed(tc.seed * 1_000_003 + step)
         idx = torch.randint(0, len(dataset), (tc.batch_size,), generator=gen)
         with accelerator.autocast():
-            loss = diffusion_loss(pipe, dataset, idx, gen, tc.positive_weight, device)
+            loss = diffusion_loss(pipe, dataset, idx, gen, tc.positive_weight, device, t_weights)
         accelerator.backward(loss)
         optimizer.step()
         lr_scheduler.step()

@@ -268,3 +268,19 @@ def test_agent_frame_checkpoint_plans_the_same_on_a_turned_map(tiny_model_cfg, o
         PIPPlanner(PIPConfig(num_inference_steps=2), pipeline=PIPPipeline.create(
             tiny_model_cfg, onehot_encoder, ["apple"], (16, 16), meta={"world": {"canvas_frame": "agent"}})
         ).plan(request(labels, (3, 5), None))
+
+
+def test_timestep_bias_later_draws_the_noisiest_timesteps_more_often():
+    from film_pip.config import TrainConfig
+    from film_pip.training import timestep_weights
+
+    assert timestep_weights(TrainConfig(), 100) is None
+    w = timestep_weights(TrainConfig(timestep_bias="later", timestep_bias_multiplier=9.0,
+                                     timestep_bias_portion=0.1), 100)
+    assert w.shape == (100,) and torch.isclose(w.sum(), torch.tensor(1.0))
+    assert torch.allclose(w[90:], torch.full((10,), 9 / 180)) and torch.allclose(w[:90], torch.full((90,), 1 / 180))
+    early = timestep_weights(TrainConfig(timestep_bias="earlier", timestep_bias_multiplier=9.0,
+                                         timestep_bias_portion=0.1), 100)
+    assert early[0] > early[-1]
+    t = torch.multinomial(w, 20000, replacement=True, generator=torch.Generator().manual_seed(0))
+    assert 0.45 < (t >= 90).float().mean().item() < 0.55
