@@ -175,9 +175,9 @@ def test_episode_gif_films_the_expert(tmp_path):
     assert out.stat().st_size > 10_000 and result["satisfied"] == result["total"] == 2
 
 
-@pytest.mark.parametrize("config", ["configs/kuka-stack-onehot.yaml", "configs/kuka-bc.yaml"])
+@pytest.mark.parametrize("config", ["configs/kuka-stack-onehot.yaml", "configs/kuka-bc.yaml", "configs/kuka-stack.yaml"])
 def test_shipped_planner_builds_a_single_mode_tower(config):
-    """The shipped one-hot PIP and BC checkpoints, in physics, on fresh single-mode stacks."""
+    """The shipped one-hot PIP, BC and SI (sentences) checkpoints, in physics, on fresh single-mode stacks."""
     from pathlib import Path
 
     from adapters.kuka.world import KukaWorld
