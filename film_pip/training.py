@@ -45,8 +45,8 @@ def plan_targets(dataset: PlanDataset, idx: torch.Tensor, channels: int) -> torc
 def timestep_weights(tc: TrainConfig, num_timesteps: int) -> torch.Tensor | None:
     """Sampling weights over the training timesteps, or None for uniform.
 
-    The plan is decided at the first denoising step, from pure noise: below that noise level the
-    noisy plan already shows where the path goes and the instruction can be ignored. 'later' draws
+    The plan is decided at the first denoising step, from pure noise; at most lower noise levels the
+    noisy plan already shows where the path goes, and there the instruction can be ignored. 'later' draws
     the noisiest ``timestep_bias_portion`` of the timesteps ``timestep_bias_multiplier`` times as often.
     """
     if tc.timestep_bias == "none" or tc.timestep_bias_multiplier == 1.0:
@@ -60,7 +60,7 @@ def timestep_weights(tc: TrainConfig, num_timesteps: int) -> torch.Tensor | None
 
 def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, generator: torch.Generator,
                    positive_weight: float, device: torch.device,
-                   timestep_weights: torch.Tensor | None = None) -> torch.Tensor:
+                   t_weights: torch.Tensor | None = None) -> torch.Tensor:
     sched = pipe.scheduler
     x0 = plan_targets(dataset, idx, pipe.plan_channels).to(device)
     noise = torch.randn(x0.shape, generator=generator).to(device)
@@ -68,10 +68,10 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
         t = torch.full((x0.shape[0],), pipe.regression_timestep, device=device)
         noisy = torch.zeros_like(x0)
     else:
-        if timestep_weights is None:
+        if t_weights is None:
             t = torch.randint(0, sched.config.num_train_timesteps, (x0.shape[0],), generator=generator)
         else:
-            t = torch.multinomial(timestep_weights, x0.shape[0], replacement=True, generator=generator)
+            t = torch.multinomial(t_weights, x0.shape[0], replacement=True, generator=generator)
         t = t.to(device)
         noisy = sched.add_noise(x0, noise, t)
     labels = torch.from_numpy(dataset.labels[idx.numpy()].astype("int64")).to(device)

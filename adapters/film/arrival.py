@@ -133,8 +133,9 @@ def stand_for(passable: np.ndarray, agent: Cell, instances: list[Instance], head
               reach_m: float = 1.25) -> tuple[list[Cell], int] | None:
     """Where to stop and which way to face: of the reachable poses that reach the first of
     ``instances``, the one that also reaches the most weight of the others (between two likely
-    instances, one that reaches both); the nearest such pose, with the fewest turns. Returns the waypoints there (without the agent's cell; [] when the agent stands
-    on it) and the heading; None when no reachable cell sees any instance."""
+    instances, one that reaches both); the nearest such pose, with the fewest turns. Returns the
+    waypoints there (without the agent's cell; [] when the agent stands on it) and the heading;
+    None when no reachable cell sees any instance."""
     grid = passable.copy()
     grid[agent] = True
     dist = bfs_distances(grid, agent)

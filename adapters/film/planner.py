@@ -14,8 +14,9 @@ The backend is any registered planner:
   route runs out, when the next cell turns out blocked, or when the goal is first seen; psi's
   routes never enter a known obstacle. Where a plan ends (``adapters/film/arrival.py``): with the
   goal object seen, psi walks the last leg to the pose that reaches the instances the plan's goal
-  channel went for (between two, one that reaches both), faces the way it says and stops; with it unseen, the agent looks around, asks for a new plan, and
-  walks to the nearest frontier when that plan stays put.
+  channel went for (between two, one that reaches both), faces the way it says and stops; with it
+  unseen, the agent looks around, asks for a new plan, and walks to the nearest frontier when that
+  plan stays put.
 """
 
 from __future__ import annotations
@@ -155,9 +156,9 @@ class FILMPlanner:
 
     def _arrive(self, request: PlanRequest, inputs: dict, cell: tuple[int, int], heading: float) -> int:
         """At the plan's end. With the goal object in sight: walk the last leg to the pose that
-        reaches the instances the plan went for, face the way it says and stop. Without it (the plan went where the
-        object was believed to be): look around, a quarter turn at a time; a full turn that does
-        not find it ends in one more plan from the map it revealed, then Stop."""
+        reaches the instances the plan went for, face the way it says and stop. Without it (the
+        plan went where the object was believed to be): look around, a quarter turn at a time; a
+        full turn that does not find it ends in one more plan from the map it revealed, then Stop."""
         goal = np.asarray(inputs.get("goal", np.zeros(1))) > 0.5
         if inputs.get("found_goal") and goal.any():
             instances = weighted_instances(pool_max(goal), goal, self.plan_obj, request.agent, POOL)
