@@ -189,3 +189,13 @@ def test_shipped_planner_builds_a_single_mode_tower(config):
     lines = [world.play(planner, generate_episode("stack", "single", i, 900, "simple"))[0].result_line()
              for i in range(3)]  # read each result before the next episode resets the shared scene
     assert sum(r["satisfied"] for r in lines) >= 8 and all(r["total"] == 3 for r in lines)
+
+
+def test_rearrange_order_does_not_depend_on_how_the_constraints_are_listed():
+    """Disjoint pairs: the pair whose top comes first in COLOURS goes first, however they are listed."""
+    from adapters.kuka.episodes import KukaEpisode
+
+    blocks = {"red": (0.45, -0.2), "green": (0.6, 0.2), "blue": (0.5, 0.0), "yellow": (0.65, -0.1)}
+    a = KukaEpisode("a", "rearrange", "multi", blocks, [("yellow", "green"), ("red", "blue")])
+    b = KukaEpisode("b", "rearrange", "multi", blocks, [("red", "blue"), ("yellow", "green")])
+    assert a.order() == b.order() == [("red", "blue"), ("yellow", "green")]

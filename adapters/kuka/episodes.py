@@ -53,13 +53,19 @@ class KukaEpisode:
             "constraints": [list(c) for c in self.constraints], "instructions": list(self.instructions)})
 
     def order(self) -> list[tuple[str, str]]:
-        """The pick-and-place moves that satisfy the constraints: a tower from the bottom up."""
+        """The pick-and-place moves that satisfy the constraints: a tower from the bottom up.
+
+        Where several moves are ready (rearrange's disjoint pairs), the one whose top cube comes first
+        in ``COLOURS`` goes first: a rule the planner can read from the set of constraints, whereas
+        the order they are listed in is lost in a bag of tokens, and a target that follows it looks
+        like two targets averaged.
+        """
         tops = {t for t, _ in self.constraints}
         moves, placed = [], set()
         pending = list(self.constraints)
         while pending:
             ready = [c for c in pending if c[1] not in tops or c[1] in placed]
-            move = ready[0]
+            move = min(ready, key=lambda c: COLOURS.index(c[0]) if c[0] in COLOURS else len(COLOURS))
             moves.append(move)
             placed.add(move[0])
             pending.remove(move)
