@@ -38,6 +38,11 @@ train:
   warmup_steps: 100
   ema_decay: 0.995
   positive_weight: 4.0
+  # the next move is decided at the first step, from pure noise: the noisiest 5 % of the timesteps
+  # drawn 100 times as often took multi stack from 42.7 to 91.7 % satisfied after 2500 steps
+  timestep_bias: later
+  timestep_bias_multiplier: 100
+  timestep_bias_portion: 0.05
   checkpoint_every: 100
   eval_every: 500
   eval_episodes: 32
