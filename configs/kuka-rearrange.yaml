@@ -6,6 +6,9 @@ world:
   task: rearrange
   mode: multi
   instructions: language
+  # of two ready pairs the expert takes the one listed first: the sentences' order is in their tokens,
+  # and with the colour rule instead multi rearrange fell from 55.0 to 34.5 % satisfied
+  expert_order: listed
 planner:
   type: pip
   checkpoint: builtin:kuka-si

@@ -199,3 +199,6 @@ def test_rearrange_order_does_not_depend_on_how_the_constraints_are_listed():
     a = KukaEpisode("a", "rearrange", "multi", blocks, [("yellow", "green"), ("red", "blue")])
     b = KukaEpisode("b", "rearrange", "multi", blocks, [("red", "blue"), ("yellow", "green")])
     assert a.order() == b.order() == [("red", "blue"), ("yellow", "green")]
+    assert a.order("listed") == [("yellow", "green"), ("red", "blue")]  # world.expert_order: listed
+    with pytest.raises(ValueError, match="ties"):
+        a.order("random")

@@ -52,20 +52,24 @@ class KukaEpisode:
             "blocks": {k: [round(v[0], 4), round(v[1], 4)] for k, v in self.blocks.items()},
             "constraints": [list(c) for c in self.constraints], "instructions": list(self.instructions)})
 
-    def order(self) -> list[tuple[str, str]]:
+    def order(self, ties: str = "colour") -> list[tuple[str, str]]:
         """The pick-and-place moves that satisfy the constraints: a tower from the bottom up.
 
-        Where several moves are ready (rearrange's disjoint pairs), the one whose top cube comes first
-        in ``COLOURS`` goes first: a rule the planner can read from the set of constraints, whereas
-        the order they are listed in is lost in a bag of tokens, and a target that follows it looks
-        like two targets averaged.
+        Where several moves are ready (rearrange's disjoint pairs), ``ties`` says which goes first:
+        ``colour``, the one whose top cube comes first in ``COLOURS``, a rule that a bag of constraint
+        tokens still shows (to a one-hot planner, the listing order is lost, and a target that
+        follows it looks like two targets averaged); ``listed``, the one listed first, which a
+        sentence encoder with positions can see.
         """
+        if ties not in ("colour", "listed"):
+            raise ValueError(f"order: ties must be 'colour' or 'listed', got {ties!r}")
         tops = {t for t, _ in self.constraints}
         moves, placed = [], set()
         pending = list(self.constraints)
         while pending:
             ready = [c for c in pending if c[1] not in tops or c[1] in placed]
-            move = min(ready, key=lambda c: COLOURS.index(c[0]) if c[0] in COLOURS else len(COLOURS))
+            move = ready[0] if ties == "listed" else min(
+                ready, key=lambda c: COLOURS.index(c[0]) if c[0] in COLOURS else len(COLOURS))
             moves.append(move)
             placed.add(move[0])
             pending.remove(move)

@@ -27,13 +27,13 @@ class KukaTask:
     order, in ``multi`` mode all of them.
     """
 
-    def __init__(self, episode: KukaEpisode, scene: KukaScene | None = None):
+    def __init__(self, episode: KukaEpisode, scene: KukaScene | None = None, ties: str = "colour"):
         self.episode = episode
         self.scene = scene or KukaScene()
         self.scene.reset(episode.blocks)
         self.moves: list[MoveRecord] = []
         self.max_moves = 2 * len(episode.constraints)
-        self.build_order = episode.order()
+        self.build_order = episode.order(ties)
 
     # -- state ------------------------------------------------------------------------------
     def blocks(self) -> dict[str, tuple[float, float, float]]:

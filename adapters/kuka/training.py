@@ -25,11 +25,11 @@ TASKS = ("stack", "rearrange")
 MODES = ("single", "multi")
 
 
-def expert_states(episode, rng: random.Random, text_kind: str):
+def expert_states(episode, rng: random.Random, text_kind: str, ties: str = "colour"):
     """(blocks, visible constraints, visible sentences, pick, place) before each expert move."""
     blocks = {n: (x, y, CUBE / 2) for n, (x, y) in episode.blocks.items()}
     sentence = dict(zip(episode.constraints, episode.instructions))
-    for k, (top, bottom) in enumerate(episode.order()):
+    for k, (top, bottom) in enumerate(episode.order(ties)):
         visible = list(episode.constraints) if episode.mode == "multi" else [(top, bottom)]
         yield dict(blocks), visible, [sentence[c] for c in visible], top, bottom
         bx, by, bz = blocks[bottom]
@@ -46,7 +46,7 @@ def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:
         task = c.train_tasks[i % len(c.train_tasks)]
         mode = MODES[(i // len(c.train_tasks)) % 2]
         ep = generate_episode(task, mode, i, data.seed, "simple")
-        for blocks, visible, sentences, top, bottom in expert_states(ep, rng, c.instructions):
+        for blocks, visible, sentences, top, bottom in expert_states(ep, rng, c.instructions, c.expert_order):
             labels, names = label_canvas(blocks)
             start, end = cell_of(*blocks[top][:2]), cell_of(*blocks[bottom][:2])
             path = np.zeros((SIZE, SIZE), np.uint8)

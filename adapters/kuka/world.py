@@ -34,6 +34,9 @@ class KukaWorldConfig(TypedConfig):
     mode: Literal["single", "multi"] = Field("multi", description="quick_eval's mode")
     instructions: Literal["language", "onehot"] = Field(
         "language", description="what the planner reads: the sentences, or one-hot constraint tokens")
+    expert_order: Literal["colour", "listed"] = Field(
+        "colour", description="of two ready pairs (rearrange), which the expert and the training "
+        "states take first: the top earlier in COLOURS, or the constraint listed first")
     train_tasks: list[Literal["stack", "rearrange"]] = Field(["stack", "rearrange"],
                                                              description="training: tasks drawn in turn")
 
@@ -66,7 +69,7 @@ class KukaWorld:
                            instruction=text)
 
     def play(self, planner, episode: KukaEpisode) -> tuple[KukaTask, dict]:
-        task = KukaTask(episode, self.scene)
+        task = KukaTask(episode, self.scene, self.config.expert_order)
         stats = {"plans": 0, "denoiser_calls": 0, "planning_seconds": 0.0}
         if hasattr(planner, "reset"):
             planner.reset({"instruction": " ".join(episode.instructions)})
