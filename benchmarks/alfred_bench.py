@@ -72,6 +72,7 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str, fresh: 
     started = time.perf_counter()
     summary = world.evaluate(planner, world.read(episodes), output=out, progress=True)
     summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+    summary["machine"] = machine()  # rows of one table may come from different runs and machines
     summary["command"] = (f"film-pip eval {config} {' '.join(overrides)} --episodes {episodes.relative_to(ROOT)} "
                           f"--output {tag}.jsonl").replace("  ", " ")
     print(tag, json.dumps({k: round(summary[k], 2) for k in ("sr", "plw_sr", "task_sr", "gc", "collisions")}))
@@ -102,7 +103,7 @@ def save_row(args, setting: str, row: str, result: dict) -> None:
     commands = data.get("commands", [])
     command = invocation()
     name.write_text(json.dumps({
-        "machine": machine(), "commands": commands + [command] * (command not in commands),
+        "machine": data.get("machine", machine()), "commands": commands + [command] * (command not in commands),
         "date": time.strftime("%Y-%m-%d"), "trajectories_per_split": args.trajectories or "all",
         "seed": args.seed, "settings": settings}, indent=2))
 

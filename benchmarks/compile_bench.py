@@ -38,7 +38,7 @@ HELDOUT_SEEDS = {"mo1g": 101, "p-mo2g": 201}
 
 def invocation() -> str:
     """This run's command line, quoted so that it can be pasted back (row names hold spaces)."""
-    return f"python benchmarks/{Path(sys.argv[0]).name} " + shlex.join(sys.argv[1:])
+    return f"python benchmarks/{Path(sys.argv[0]).name} {shlex.join(sys.argv[1:])}".rstrip()
 
 
 def machine() -> str:

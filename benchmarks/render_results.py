@@ -54,7 +54,8 @@ def quality_table(rows: dict, paper: dict | None = None) -> list[str]:
 
 def commands(rows: dict) -> list[str]:
     return ["", "<details><summary>per-row commands</summary>", ""] + \
-        [f"- {name}: `{r['command']}`" for name, r in rows.items()] + ["", "</details>"]
+        [f"- {name}: `{r['command']}`" + (f" ({r['machine']})" if r.get("machine") else "")
+         for name, r in rows.items()] + ["", "</details>"]
 
 
 def learning_curves() -> list[str]:
@@ -137,7 +138,19 @@ def kuka_table() -> list[str]:
         out.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " | |")
     out += ["", "<details><summary>per-cell commands</summary>", ""]
     out += [f"- {row}, {c}: `{r['command']}`" for row, cells in t3["cells"].items() for c, r in cells.items()]
-    return out + ["", "</details>", ""]
+    out += ["", "</details>", ""]
+    if probe := _load("kuka-text-probe"):
+        out += ["### What the text encoder offers the CI row", "",
+                f"Command: `{probe['command']}` · machine: {probe['machine']} · encoder: {probe['encoder']}. "
+                "Fitted on the 24 simple-instruction sentences, scored on the 240 held-out paraphrases "
+                "(50 % is chance).", "",
+                "| probe | SI (fit) | CI | CI, top-first templates | CI, bottom-first templates |",
+                "|---|---|---|---|---|",
+                f"| role of each colour token (logistic) | {probe['role_probe_si_fit']} | {probe['role_probe_ci']} | "
+                f"{probe['role_probe_ci_on_top_templates']} | {probe['role_probe_ci_below_templates']} |",
+                f"| nearest SI sentence (pooled) | | {probe['nearest_si_sentence_ci']} | | |",
+                f"| nearer template, colours as X / Y | | {probe['template_retrieval_ci']} | | |", ""]
+    return out
 
 
 def replica_tables() -> list[str]:

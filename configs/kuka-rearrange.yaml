@@ -38,7 +38,7 @@ data:
   seed: 1
 train:
   output_dir: runs/kuka-si
-  max_steps: 2500
+  max_steps: 4000
   batch_size: 32
   learning_rate: 0.001
   warmup_steps: 100
@@ -46,9 +46,11 @@ train:
   positive_weight: 4.0
   # the plan is decided at the first step, from pure noise; drawn uniformly, the noisy plan shows
   # the path at most timesteps and the sentences were never grounded (8 in 50 moves right after 2500
-  # steps). The noisiest 5 % drawn 100 times as often: 87 % right after 600 single-mode steps
+  # steps). The noisiest 5 % drawn 20 times as often after 300 steps of the one-pass regression from
+  # zeros: 99 % right after 600 single-mode steps (x100 without the warm-up: 87 %)
+  regression_warmup_steps: 300
   timestep_bias: later
-  timestep_bias_multiplier: 100
+  timestep_bias_multiplier: 20
   timestep_bias_portion: 0.05
   checkpoint_every: 100
   eval_every: 500

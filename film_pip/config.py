@@ -96,6 +96,9 @@ class TrainConfig(StrictModel):
         1.0, gt=0, description="how much more often the biased timesteps are drawn")
     timestep_bias_portion: float = Field(
         0.25, gt=0, le=1, description="the share of the timesteps that timestep_bias favours")
+    regression_warmup_steps: int = Field(
+        0, ge=0, description="train the first N steps with the regression objective (the plan from zeros at "
+        "the noisiest timestep), then diffusion: the network learns to read the instruction first")
     checkpoint_every: int = Field(250, ge=1)
     eval_every: int = Field(0, ge=0, description="steps between held-out SR checks (0 = off)")
     eval_episodes: int = Field(128, ge=1)

@@ -60,11 +60,15 @@ def timestep_weights(tc: TrainConfig, num_timesteps: int) -> torch.Tensor | None
 
 def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, generator: torch.Generator,
                    positive_weight: float, device: torch.device,
-                   t_weights: torch.Tensor | None = None) -> torch.Tensor:
+                   t_weights: torch.Tensor | None = None, regression: bool | None = None) -> torch.Tensor:
+    """Weighted MSE of one batch. ``regression`` (default: the model's objective) trains the one-pass
+    mapping from zeros at the noisiest timestep, which is the BC baseline and the diffusion warm-up."""
     sched = pipe.scheduler
+    if regression is None:
+        regression = pipe.model_cfg.objective == "regression"
     x0 = plan_targets(dataset, idx, pipe.plan_channels).to(device)
     noise = torch.randn(x0.shape, generator=generator).to(device)
-    if pipe.model_cfg.objective == "regression":  # BC: the plan from the canvas alone, in one pass
+    if regression:  # the plan from the canvas and the instruction alone, in one pass
         t = torch.full((x0.shape[0],), pipe.regression_timestep, device=device)
         noisy = torch.zeros_like(x0)
     else:
@@ -229,7 +233,8 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
         gen = torch.Generator().manual_seed(tc.seed * 1_000_003 + step)
         idx = torch.randint(0, len(dataset), (tc.batch_size,), generator=gen)
         with accelerator.autocast():
-            loss = diffusion_loss(pipe, dataset, idx, gen, tc.positive_weight, device, t_weights)
+            loss = diffusion_loss(pipe, dataset, idx, gen, tc.positive_weight, device, t_weights,
+                                  regression=True if step < tc.regression_warmup_steps else None)
         accelerator.backward(loss)
         optimizer.step()
         lr_scheduler.step()

@@ -64,6 +64,21 @@ def test_fmm_goes_around_a_wall_and_never_stops_without_the_goal():
     assert explore != STOP
 
 
+
+def test_fmm_frontier_exploration_skips_a_frontier_walled_off_by_the_map():
+    """A pocket of unknown space behind mapped walls is the nearest frontier, but no route leads there."""
+    fmm = FILMFMM(FILMFMMConfig(exploration="frontier"))
+    x = inputs((120, 120), 0.0, None, obstacles=[(95, 145, 135, 140), (95, 145, 170, 175), (95, 100, 135, 175),
+                                                 (140, 145, 135, 175)])
+    exp = np.zeros((240, 240), np.float32)
+    exp[60:180, 60:200] = 1.0  # the known area ends 60 cells away
+    exp[115:125, 150:160] = 0.0  # unknown inside the walled pocket, about 30 cells away
+    x["exp_pred"] = exp
+    fmm.act(x, (120, 120), 0.0)
+    r, c = fmm.explore_goal
+    assert not (95 <= r < 145 and 135 <= c < 175)  # not the pocket
+    assert exp[r, c] == 1.0 and (r in (60, 179) or c in (60, 199))  # the known area's edge
+
 def test_fmm_short_term_goal_never_lands_in_an_obstacle():
     fmm = FILMFMM(FILMFMMConfig())
     trav = np.ones((40, 40), bool)

@@ -284,3 +284,15 @@ def test_timestep_bias_later_draws_the_noisiest_timesteps_more_often():
     assert early[0] > early[-1]
     t = torch.multinomial(w, 20000, replacement=True, generator=torch.Generator().manual_seed(0))
     assert 0.45 < (t >= 90).float().mean().item() < 0.55
+
+
+def test_regression_warmup_trains_a_diffusion_model_without_noise(tiny_model_cfg, onehot_encoder, tiny_data):
+    """``train.regression_warmup_steps``: a diffusion model's loss on the one-pass objective draws no noise."""
+    pipe = _pipe(tiny_model_cfg, onehot_encoder, tiny_data)
+    idx, cpu = torch.arange(8), torch.device("cpu")
+    with torch.no_grad():
+        warm = [diffusion_loss(pipe, tiny_data, idx, torch.Generator().manual_seed(s), 4.0, cpu, regression=True)
+                for s in (1, 2)]
+        noisy = [diffusion_loss(pipe, tiny_data, idx, torch.Generator().manual_seed(s), 4.0, cpu) for s in (1, 2)]
+    torch.testing.assert_close(warm[0], warm[1])
+    assert not torch.isclose(noisy[0], noisy[1])

@@ -100,11 +100,13 @@ class FILMFMM:
         trav[max(0, cell[0] - 1): cell[0] + 2, max(0, cell[1] - 1): cell[1] + 2] = True
         return trav
 
-    def _exploration_goal(self, trav: np.ndarray, exp: np.ndarray, cell) -> np.ndarray:
+    def _exploration_goal(self, trav: np.ndarray, exp: np.ndarray, cell, reach: np.ndarray) -> np.ndarray:
         goal = np.zeros(trav.shape, bool)
         if self.config.exploration == "frontier":
             known = exp > 0.5
-            frontier = trav & known & dilation(~known, footprint_rectangle((3, 3)))
+            # only frontiers the map can lead to: one walled off by what is already mapped was the
+            # nearest again after every failed move, and the agent pushed into the wall until max_steps
+            frontier = trav & known & reach & dilation(~known, footprint_rectangle((3, 3)))
             # the edges of the view cone start beside the agent: only frontiers a metre away or more
             # lead somewhere new, and the agent keeps its frontier until it is explored (a new
             # nearest one every step makes it dither on the spot)
@@ -132,12 +134,13 @@ class FILMFMM:
         trav = self.traversible(map_pred, cell)
         found = bool(inputs.get("found_goal"))
         goal = np.asarray(inputs["goal"]) > 0.5 if found else np.zeros(trav.shape, bool)
-        if not goal.any():
-            found = False
-            goal = self._exploration_goal(trav, np.asarray(inputs.get("exp_pred", np.ones_like(map_pred))), cell)
         here = np.zeros(trav.shape, bool)
         here[cell] = True
         reach = np.isfinite(fmm_distance(trav, here))
+        if not goal.any():
+            found = False
+            exp = np.asarray(inputs.get("exp_pred", np.ones_like(map_pred)))
+            goal = self._exploration_goal(trav, exp, cell, reach)
         grown = 0
         while not (goal & reach).any() and grown < 40:  # planner broken: grow the goal until reachable
             goal = dilation(goal, disk(2))

@@ -1,0 +1,122 @@
+"""Does a text encoder let the SI planner read the held-out paraphrases (the CI row of Table 3)?
+
+    python benchmarks/kuka_text_probe.py                                    # the bundled MiniLM
+    python benchmarks/kuka_text_probe.py text_encoder.type=clip text_encoder.path=DIR
+
+The planner trained on simple instructions sees 24 distinct sentences (12 ordered colour pairs x the
+two templates). Whatever it learns to read in them must carry over to the 20 paraphrase templates. Two
+probes of what the encoder offers, both fitted on the 24 SI sentences and scored on the 240 CI ones:
+
+- role: a logistic regression on each colour token's contextual state, "is this cube the top one?";
+- nearest: the SI sentence nearest by the encoder's pooled sentence embedding, "same top and bottom?";
+- template: the colours replaced by X and Y in the order named, which of the two templates (so written)
+  is nearer: "is the bottom named first?" (no fitting at all; a retrieval front-end would need this).
+
+50 % is chance for both. The figures go to ``benchmarks/results/kuka-text-probe.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import torch
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from adapters.kuka.episodes import COLOURS, COMPLEX_BELOW, COMPLEX_ON_TOP, simple_instruction  # noqa: E402
+from compile_bench import RESULTS, invocation, machine  # noqa: E402
+from film_pip.config import load_config  # noqa: E402
+from film_pip.text_encoders import build_text_encoder  # noqa: E402
+
+PAIRS = [(t, b) for t in COLOURS for b in COLOURS if t != b]
+SI = [(simple_instruction(t, b, v), t, b) for t, b in PAIRS for v in range(2)]
+CI_TEMPLATES = COMPLEX_ON_TOP + COMPLEX_BELOW
+CI = [(tpl.format(top=t, bottom=b), t, b) for t, b in PAIRS for tpl in CI_TEMPLATES]
+
+
+def _word(token: str) -> str:
+    for mark in ("</w>", "Ġ", "▁", "##"):
+        token = token.replace(mark, "")
+    return token.lower()
+
+
+@torch.no_grad()
+def colour_states(encoder, items) -> tuple[torch.Tensor, torch.Tensor]:
+    """Each colour token's contextual state, and 1 where that colour is the top cube."""
+    states, is_top = [], []
+    for sentence, top, _ in items:
+        hidden, _ = encoder.embed_text([sentence])
+        ids = encoder.tokenizer([sentence])["input_ids"][0]
+        for i, token in enumerate(encoder.tokenizer.convert_ids_to_tokens(ids)):
+            if _word(token) in COLOURS:
+                states.append(hidden[0, i])
+                is_top.append(float(_word(token) == top))
+    return torch.stack(states).float(), torch.tensor(is_top)
+
+
+def role_probe(train_x, train_y, test_x, steps: int = 2000) -> torch.Tensor:
+    mean = train_x.mean(0)
+    w = torch.zeros(train_x.shape[1], requires_grad=True)
+    b = torch.zeros(1, requires_grad=True)
+    opt = torch.optim.Adam([w, b], lr=0.01)
+    for _ in range(steps):
+        logits = (train_x - mean) @ w + b
+        loss = torch.nn.functional.binary_cross_entropy_with_logits(logits, train_y) + 1e-3 * (w ** 2).sum()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    with torch.no_grad():
+        return ((test_x - mean) @ w + b > 0).float()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("overrides", nargs="*", help="dotted config overrides (text_encoder.*)")
+    parser.add_argument("--config", default="configs/kuka-stack.yaml")
+    args = parser.parse_args()
+    torch.manual_seed(0)
+    cfg = load_config(ROOT / args.config, args.overrides)
+    encoder = build_text_encoder(cfg.text_encoder)
+
+    train_x, train_y = colour_states(encoder, SI)
+    test_x, test_y = colour_states(encoder, CI)
+    if len(test_y) != 2 * len(CI) or len(train_y) != 2 * len(SI):
+        raise SystemExit(f"the {encoder.name} tokenizer splits a colour word; the role probe needs one token each")
+    right = role_probe(train_x, train_y, test_x) == test_y
+    role_fit = (role_probe(train_x, train_y, train_x) == train_y).float().mean().item()
+    per_template = right.view(len(PAIRS), len(CI_TEMPLATES), 2).float().mean((0, 2))
+
+    with torch.no_grad():
+        si_emb, ci_emb = encoder.embed_labels([s for s, _, _ in SI]), encoder.embed_labels([s for s, _, _ in CI])
+    nearest = (torch.nn.functional.normalize(ci_emb, dim=-1) @ torch.nn.functional.normalize(si_emb, dim=-1).T)
+    same = [SI[j][1:] == CI[i][1:] for i, j in enumerate(nearest.argmax(1).tolist())]
+
+    slots = [tpl.format(top="X", bottom="Y") for tpl in COMPLEX_ON_TOP]
+    slots += [tpl.format(top="Y", bottom="X") for tpl in COMPLEX_BELOW]
+    with torch.no_grad():
+        templates = encoder.embed_labels([simple_instruction("X", "Y", 0), simple_instruction("Y", "X", 1)])
+        slot_emb = encoder.embed_labels(slots)
+    norm = torch.nn.functional.normalize
+    says_below = (norm(slot_emb, dim=-1) @ norm(templates, dim=-1).T).argmax(1)
+    template_right = (says_below == torch.tensor([0] * len(COMPLEX_ON_TOP) + [1] * len(COMPLEX_BELOW)))
+
+    result = {"command": invocation(), "machine": machine(), "encoder": encoder.name,
+              "role_probe_si_fit": round(100 * role_fit, 1),
+              "role_probe_ci": round(100 * right.float().mean().item(), 1),
+              "role_probe_ci_on_top_templates": round(100 * per_template[:len(COMPLEX_ON_TOP)].mean().item(), 1),
+              "role_probe_ci_below_templates": round(100 * per_template[len(COMPLEX_ON_TOP):].mean().item(), 1),
+              "nearest_si_sentence_ci": round(100 * sum(same) / len(same), 1),
+              "template_retrieval_ci": round(100 * template_right.float().mean().item(), 1),
+              "per_template": {tpl: round(100 * v, 1) for tpl, v in zip(CI_TEMPLATES, per_template.tolist())}}
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "kuka-text-probe.json").write_text(json.dumps(result, indent=1) + "\n")
+    print(json.dumps({k: v for k, v in result.items() if k != "per_template"}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
