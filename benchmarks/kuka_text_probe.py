@@ -4,15 +4,15 @@
     python benchmarks/kuka_text_probe.py text_encoder.type=clip text_encoder.path=DIR
 
 The planner trained on simple instructions sees 24 distinct sentences (12 ordered colour pairs x the
-two templates). Whatever it learns to read in them must carry over to the 20 paraphrase templates. Two
-probes of what the encoder offers, both fitted on the 24 SI sentences and scored on the 240 CI ones:
+two templates). Whatever it learns to read in them must carry over to the 20 paraphrase templates. Three
+probes of what the encoder offers, fitted (where they fit) on the 24 SI sentences, scored on the 240 CI ones:
 
 - role: a logistic regression on each colour token's contextual state, "is this cube the top one?";
 - nearest: the SI sentence nearest by the encoder's pooled sentence embedding, "same top and bottom?";
 - template: the colours replaced by X and Y in the order named, which of the two templates (so written)
   is nearer: "is the bottom named first?" (no fitting at all; a retrieval front-end would need this).
 
-50 % is chance for both. The figures go to ``benchmarks/results/kuka-text-probe.json``.
+50 % is chance for all three. The figures go to ``benchmarks/results/kuka-text-probe.json``.
 """
 
 from __future__ import annotations
@@ -59,7 +59,8 @@ def colour_states(encoder, items) -> tuple[torch.Tensor, torch.Tensor]:
     return torch.stack(states).float(), torch.tensor(is_top)
 
 
-def role_probe(train_x, train_y, test_x, steps: int = 2000) -> torch.Tensor:
+def role_probe(train_x, train_y, test_x, steps: int = 2000) -> tuple[torch.Tensor, torch.Tensor]:
+    """A logistic regression fitted on (train_x, train_y): its 0 / 1 predictions on train_x and test_x."""
     mean = train_x.mean(0)
     w = torch.zeros(train_x.shape[1], requires_grad=True)
     b = torch.zeros(1, requires_grad=True)
@@ -71,7 +72,7 @@ def role_probe(train_x, train_y, test_x, steps: int = 2000) -> torch.Tensor:
         loss.backward()
         opt.step()
     with torch.no_grad():
-        return ((test_x - mean) @ w + b > 0).float()
+        return ((train_x - mean) @ w + b > 0).float(), ((test_x - mean) @ w + b > 0).float()
 
 
 def main() -> None:
@@ -87,13 +88,15 @@ def main() -> None:
     test_x, test_y = colour_states(encoder, CI)
     if len(test_y) != 2 * len(CI) or len(train_y) != 2 * len(SI):
         raise SystemExit(f"the {encoder.name} tokenizer splits a colour word; the role probe needs one token each")
-    right = role_probe(train_x, train_y, test_x) == test_y
-    role_fit = (role_probe(train_x, train_y, train_x) == train_y).float().mean().item()
+    fit, predicted = role_probe(train_x, train_y, test_x)
+    right = predicted == test_y
+    role_fit = (fit == train_y).float().mean().item()
     per_template = right.view(len(PAIRS), len(CI_TEMPLATES), 2).float().mean((0, 2))
 
+    norm = torch.nn.functional.normalize
     with torch.no_grad():
         si_emb, ci_emb = encoder.embed_labels([s for s, _, _ in SI]), encoder.embed_labels([s for s, _, _ in CI])
-    nearest = (torch.nn.functional.normalize(ci_emb, dim=-1) @ torch.nn.functional.normalize(si_emb, dim=-1).T)
+    nearest = norm(ci_emb, dim=-1) @ norm(si_emb, dim=-1).T
     same = [SI[j][1:] == CI[i][1:] for i, j in enumerate(nearest.argmax(1).tolist())]
 
     slots = [tpl.format(top="X", bottom="Y") for tpl in COMPLEX_ON_TOP]
@@ -101,7 +104,6 @@ def main() -> None:
     with torch.no_grad():
         templates = encoder.embed_labels([simple_instruction("X", "Y", 0), simple_instruction("Y", "X", 1)])
         slot_emb = encoder.embed_labels(slots)
-    norm = torch.nn.functional.normalize
     says_below = (norm(slot_emb, dim=-1) @ norm(templates, dim=-1).T).argmax(1)
     template_right = (says_below == torch.tensor([0] * len(COMPLEX_ON_TOP) + [1] * len(COMPLEX_BELOW)))
 
