@@ -38,7 +38,7 @@ data:
   seed: 1
 train:
   output_dir: runs/kuka-si
-  max_steps: 4000
+  max_steps: 6000
   batch_size: 32
   learning_rate: 0.001
   warmup_steps: 100
