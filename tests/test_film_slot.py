@@ -79,6 +79,7 @@ def test_fmm_frontier_exploration_skips_a_frontier_walled_off_by_the_map():
     assert not (95 <= r < 145 and 135 <= c < 175)  # not the pocket
     assert exp[r, c] == 1.0 and (r in (60, 179) or c in (60, 199))  # the known area's edge
 
+
 def test_fmm_short_term_goal_never_lands_in_an_obstacle():
     fmm = FILMFMM(FILMFMMConfig())
     trav = np.ones((40, 40), bool)
