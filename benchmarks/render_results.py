@@ -155,11 +155,14 @@ def kuka_table() -> list[str]:
 
 def replica_tables() -> list[str]:
     out = []
-    rp = _load("replica-replay")
-    if rp:
-        out += ["## The egocentric pipeline: replaying the shipped recordings (issue 4)", "",
-                f"Recordings: `{rp['recordings']}` (8 valid_unseen subgoals, 69 frames) · command: "
-                "`python benchmarks/replica_bench.py replay` · machine: " + rp["machine"], "",
+    for path in sorted(RESULTS.glob("replica-replay*.json")):
+        rp = json.loads(path.read_text())
+        shipped = rp["recordings"] == "tests/data/recordings"
+        title = "the shipped recordings" if shipped else f"the recordings in `{rp['recordings']}`"
+        what = "8 valid_unseen subgoals, 69 frames" if shipped else rp.get("about", "")
+        command = "`python benchmarks/replica_bench.py replay" + ("" if shipped else f" --recordings {rp['recordings']}") + "`"
+        out += [f"## The egocentric pipeline: replaying {title} (issue 4)", "",
+                f"Recordings: `{rp['recordings']}` ({what}) · command: {command} · machine: " + rp["machine"], "",
                 "Map IoU against the replica's true top-down map, over the cells the agent explored (obstacles on "
                 "FILM's 5 cm map and on the 25 cm canvas; object classes on the canvas, mean over classes). Target "
                 "recall: the target's class is on the map at its cell (or a neighbour) once it has been in view. "
@@ -197,8 +200,9 @@ def replica_tables() -> list[str]:
 
 def training_times() -> list[str]:
     out = ["## Training wall time of the shipped checkpoints", "",
-           "From each checkpoint's `planner_config.json` (`training`), written by `film-pip train`. Both ran on "
-           "this 2-core CPU, partly sharing it with other jobs, so these are upper bounds.", "",
+           "From each checkpoint's `planner_config.json` (a detector's `config.json`), `training`, written by "
+           "`film-pip train`. All ran on this 2-core CPU, partly sharing it with other jobs, so these are upper "
+           "bounds.", "",
            "| checkpoint | command | starts from | steps | training states | wall (min) | size |",
            "|---|---|---|---|---|---|---|"]
     for cfg in sorted((ROOT / "film_pip" / "checkpoints").glob("*/planner_config.json")):
@@ -207,6 +211,12 @@ def training_times() -> list[str]:
         out.append(f"| {cfg.parent.name} | `film-pip train configs/{TRAIN_CONFIG.get(cfg.parent.name, cfg.parent.name)}.yaml` | "
                    f"{t.get('init_from') or 'scratch'} | {t.get('steps')} | "
                    f"{t.get('states')} | {t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")
+    for cfg in sorted((ROOT / "perception" / "checkpoints").glob("*/config.json")):  # learned detectors
+        t = json.loads(cfg.read_text()).get("training", {})
+        size = sum(p.stat().st_size for p in cfg.parent.rglob("*") if p.is_file()) / 1e6
+        out.append(f"| {cfg.parent.name} (detector) | `film-pip train configs/detector-learned.yaml` | scratch | "
+                   f"{t.get('steps')} | {t.get('frames')} frames of {t.get('recordings')} recordings | "
+                   f"{t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")
     return out + [""]
 
 

@@ -1,6 +1,7 @@
 """The egocentric pipeline: replayed recordings and the closed-loop agent in replica scenes (issue 4).
 
-    python benchmarks/replica_bench.py replay                     # the shipped recordings, PIP / FMM / noisy depth
+    python benchmarks/replica_bench.py replay                     # the shipped recordings, PIP / FMM / noisy depth / learned
+    python benchmarks/replica_bench.py replay --recordings DIR    # other recordings (film-pip record), e.g. more held-out ones
     python benchmarks/replica_bench.py closed-loop --n 60         # live agent vs map level, same episodes
 
 ``closed-loop`` draws ``n`` valid_unseen episodes (seeded) from the 20-trajectory sample of
@@ -33,12 +34,14 @@ CLOSED_LOOP_ROWS = {
     "FMM, map level": ("configs/alfred-nav-fmm.yaml", []),
     "PIP, closed loop in the replica": ("configs/replica-pip.yaml", []),
     "FMM, closed loop in the replica": ("configs/replica-fmm.yaml", []),
+    "PIP, closed loop in the replica, learned perception": ("configs/replica-pip.yaml", ["world.detector.type=learned"]),
 }
 REPLAY_ROWS = {
     "PIP, replay perception": ("configs/replay-pip.yaml", []),
     "FMM, replay perception": ("configs/replay-fmm.yaml", []),
     "PIP, noisy depth (sigma 5 %, 2 % dropout)": (
         "configs/replay-pip.yaml", ["world.depth.type=noisy", "world.depth.sigma=0.05", "world.depth.dropout=0.02"]),
+    "PIP, learned perception (builtin:replica-seg)": ("configs/replay-pip.yaml", ["world.detector.type=learned"]),
 }
 
 
@@ -72,10 +75,15 @@ def closed_loop(args) -> None:
 
 def replay(args) -> None:
     rows = {}
+    shipped = args.recordings == "tests/data/recordings"
+    tag = "" if shipped else f"-{slug(Path(args.recordings).name)}"
     for name, (config, overrides) in REPLAY_ROWS.items():
+        if args.rows and not any(r.lower() in name.lower() for r in args.rows):
+            continue
+        overrides = overrides + ([] if shipped else [f"world.recordings={args.recordings}"])
         cfg = load_config(ROOT / config, overrides)
         world = registry.worlds.get(cfg.world.type)(cfg.world)
-        out = RESULTS / "runs" / f"replay-{slug(name)}"
+        out = RESULTS / "runs" / f"replay{tag}-{slug(name)}"
         for f in ("results.jsonl", "results.metrics.jsonl", "results.summary.json"):
             (out / f).unlink(missing_ok=True)
         started = time.perf_counter()
@@ -84,7 +92,9 @@ def replay(args) -> None:
         summary["command"] = f"film-pip run {config} {' '.join(overrides)}".strip()
         rows[name] = summary
         print(name, json.dumps(summary))
-    save("replica-replay.json", rows, {"recordings": "tests/data/recordings"})
+    frames = sum(len(list((f / "rgb").glob("*.png"))) for f in Path(args.recordings).glob("*") if (f / "rgb").is_dir())
+    about = f"{sum(1 for f in Path(args.recordings).glob('*') if (f / 'rgb').is_dir())} recordings, {frames} frames"
+    save(f"replica-replay{tag}.json", rows, {"recordings": args.recordings, "about": args.about or about})
 
 
 def save(filename: str, rows: dict, extra: dict) -> None:
@@ -104,6 +114,10 @@ def main() -> None:
     s.add_argument("--load", default="", help="what else ran on the machine, for the timing columns")
     s.set_defaults(fn=closed_loop)
     s = sub.add_parser("replay")
+    s.add_argument("--recordings", default="tests/data/recordings",
+                   help="a folder of recordings (film-pip record); results go to their own file")
+    s.add_argument("--rows", nargs="*", default=None, help="substrings of row names to run")
+    s.add_argument("--about", default="", help="how the recordings were made, for the table's header")
     s.set_defaults(fn=replay)
     args = parser.parse_args()
     args.fn(args)

@@ -1,8 +1,10 @@
 # The replica's learned detector (issue 4): a small segmentation network trained on recorded replica
-# frames of the ALFRED train split, to ship as builtin:replica-seg (perception/checkpoints/replica-seg; not
-# shipped yet: this recipe reaches a map semantic mIoU of 0.32 against the 0.7 target, see benchmarks/NOTES.md).
-#   film-pip train configs/detector-learned.yaml           (records its frames first; needs ../shared/alfred)
-#   film-pip run configs/detector-learned.yaml world.detector.checkpoint=runs/replica-seg/final
+# frames of the ALFRED train split, shipped as builtin:replica-seg (perception/checkpoints/replica-seg):
+# on the shipped valid_unseen recordings, object pixel mIoU 0.87 and map semantic mIoU 0.72 (replay
+# perception: 0.76); see benchmarks/RESULTS.md.
+#   film-pip train configs/detector-learned.yaml           (records 400 episodes first; needs ../shared/alfred)
+#   film-pip run configs/detector-learned.yaml              (the shipped recordings through it)
+#   film-pip run configs/replay-pip.yaml world.detector.type=learned    (the same, from the main job's config)
 world:
   type: replica
   recordings: tests/data/recordings  # held out: valid_unseen, never trained on
@@ -14,7 +16,7 @@ world:
   detector_data:
     recordings: runs/replica-seg/recordings
     split: train
-    episodes: 80
+    episodes: 400
     max_actions: 30
     seed: 0
   gif: true
@@ -26,7 +28,7 @@ planner:
 train:
   target: world
   output_dir: runs/replica-seg
-  max_steps: 2500
+  max_steps: 3000
   batch_size: 12
   learning_rate: 0.003
   checkpoint_every: 250

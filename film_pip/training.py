@@ -179,6 +179,9 @@ def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None
           progress: bool = True) -> Path:
     """Train, export the EMA weights to ``<output_dir>/final`` (fp16) and return that path."""
     tc = cfg.train
+    # tiny values late in training turn denormal, and x86 CPUs compute on those many times slower
+    # (the replica detector: 3.3 steps/s at step 500, 1.1 at step 2000, 4.6 again with this)
+    torch.set_flush_denormal(True)
     if tc.target == "world":  # e.g. a perception module of the world; the core does not know it
         world = registry.worlds.get(cfg.world.type)(cfg.world)
         if not hasattr(world, "train"):

@@ -32,39 +32,49 @@ def _block(cin: int, cout: int, stride: int = 1, dilation: int = 1) -> nn.Sequen
 
 
 class SegNet(nn.Module):
-    """Two strided stages, a dilated context block, and two skip-connected upsampling stages."""
+    """Two strided stages, a dilated context block, two skip-connected upsampling stages, and a
+    per-pixel colour branch beside them."""
 
     def __init__(self, num_classes: int, width: int = 32):
         super().__init__()
         w = width
+        # 1 x 1 convolutions on each pixel's colour: the replica's classes differ by chromaticity
+        # (0.07 apart at the closest), a lookup the 3 x 3 stages alone learned slowly
+        self.colour = nn.Sequential(nn.Conv2d(6, 2 * w, 1), nn.ReLU(inplace=True), nn.Conv2d(2 * w, 2 * w, 1),
+                                    nn.ReLU(inplace=True))
         self.stem = _block(6, w)
         self.down1 = _block(w, w, stride=2)
         self.down2 = _block(w, 2 * w, stride=2)
         self.context = nn.Sequential(_block(2 * w, 2 * w, dilation=2), _block(2 * w, 2 * w, dilation=4))
         self.up1 = _block(3 * w, w)
         self.up2 = _block(2 * w, w)
-        self.head = nn.Conv2d(w, num_classes, 1)
+        self.head = nn.Conv2d(3 * w, num_classes, 1)
 
     def forward(self, rgb: torch.Tensor) -> torch.Tensor:
         """(B, 3, H, W) floats in [0, 1] -> (B, classes, H, W) logits."""
         # chromaticity beside the colour: a face's shading scales its RGB but keeps its ratios, and the
         # replica tells classes apart by colour
         chroma = rgb / rgb.sum(1, keepdim=True).clamp_min(1e-3)
-        s0 = self.stem(torch.cat([rgb, chroma], 1))
+        pixel = torch.cat([rgb, 3.0 * chroma], 1)  # x3: chromaticity is 1/3 on grey
+        s0 = self.stem(pixel)
         s1 = self.down1(s0)
         x = self.context(self.down2(s1))
         x = nn.functional.interpolate(x, size=s1.shape[-2:], mode="bilinear", align_corners=False)
         x = self.up1(torch.cat([x, s1], 1))
         x = nn.functional.interpolate(x, size=s0.shape[-2:], mode="bilinear", align_corners=False)
-        return self.head(self.up2(torch.cat([x, s0], 1)))
+        return self.head(torch.cat([self.up2(torch.cat([x, s0], 1)), self.colour(pixel)], 1))
 
 
-def save_segnet(model: SegNet, classes: list[str], width: int, folder: str | Path) -> Path:
+def save_segnet(model: SegNet, classes: list[str], width: int, folder: str | Path,
+                training: dict | None = None) -> Path:
+    """``config.json`` (classes, width, and what ``training`` says: steps, frames, wall time) and fp16
+    ``model.safetensors``."""
     from safetensors.torch import save_file
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "config.json").write_text(json.dumps({"classes": classes, "width": width}, indent=1))
+    meta = {"classes": classes, "width": width, **({"training": training} if training else {})}
+    (folder / "config.json").write_text(json.dumps(meta, indent=1))
     save_file({k: v.detach().half().contiguous() for k, v in model.state_dict().items()}, folder / "model.safetensors")
     return folder
 

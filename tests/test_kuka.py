@@ -202,3 +202,46 @@ def test_rearrange_order_does_not_depend_on_how_the_constraints_are_listed():
     assert a.order("listed") == [("yellow", "green"), ("red", "blue")]  # world.expert_order: listed
     with pytest.raises(ValueError, match="ties"):
         a.order("random")
+
+
+@pytest.mark.parametrize("samples, satisfied", [(1, 0), (3, 1)])
+def test_plan_samples_take_the_move_most_plans_read(samples, satisfied):
+    """Of three plans, the first puts the cubes the wrong way round and the other two the right way
+    round: with one plan the world acts on the first, with three on the move two of them read."""
+    from adapters.kuka.canvas import footprint
+    from adapters.kuka.world import KukaWorld, KukaWorldConfig
+    from film_pip.planners.base import Planner
+    from film_pip.types import Plan
+
+    episode = parse_episode({**LINE, "task": "rearrange", "mode": "single", "constraints": [["green", "red"]],
+                             "instructions": ["Stack green cube on top of red cube."]})
+    top, bottom = "green", "red"
+
+    class PaintsOnePlanPerSample(Planner):
+        config_class = KukaWorldConfig  # unused: this planner has no options
+
+        def __init__(self, blocks):
+            super().__init__(KukaWorldConfig())
+            self.blocks, self.batches = blocks, []
+
+        def paint(self, pick: str, place: str) -> Plan:
+            path, goal = np.zeros((SIZE, SIZE)), np.zeros((SIZE, SIZE))
+            for c in footprint(*self.blocks[pick][:2]):
+                path[c] = 1.0
+            for c in footprint(*self.blocks[place][:2]):
+                goal[c] = path[c] = 1.0
+            return Plan(path_map=path, goal_map=goal, waypoints=[], actions=[])
+
+        def plan(self, request):
+            return self.plan_batch([request])[0]
+
+        def plan_batch(self, requests):
+            self.batches.append(len(requests))
+            return [self.paint(bottom, top)] + [self.paint(top, bottom)] * (len(requests) - 1)
+
+    world = KukaWorld(KukaWorldConfig(task="stack", mode="single", plan_samples=samples))
+    blocks = {n: (x, y, CUBE / 2) for n, (x, y) in episode.blocks.items()}
+    planner = PaintsOnePlanPerSample(blocks)
+    task, stats = world.play(planner, episode)
+    assert set(planner.batches) == {samples} and stats["plans"] == len(planner.batches)
+    assert task.satisfied == satisfied and task.total == 1

@@ -9,6 +9,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+import torch
 from click.testing import CliRunner
 
 from adapters.alfred.episodes import AlfredEpisode
@@ -112,6 +113,13 @@ def test_replayed_maps_match_golden_statistics_and_fmm_actions(tmp_path):
     assert summary["obstacle_iou"] >= 0.9 and summary["target_recall"] >= 0.95
 
 
+def test_shipped_learned_detector_maps_the_held_out_recordings_at_the_issue_bar(tmp_path):
+    """builtin:replica-seg never saw these valid_unseen frames; the issue asks semantic IoU >= 0.7."""
+    world = ReplicaWorld(ReplicaWorldConfig(recordings=str(RECORDINGS), gif=False, detector={"type": "learned"}))
+    summary = world.run(build_planner({"type": "fmm"}), tmp_path, progress=False)
+    assert summary["episodes"] == 8 and summary["semantic_miou"] >= 0.7 and summary["target_recall"] >= 0.95
+
+
 def test_swapping_the_backend_by_config_changes_only_the_planner(tmp_path):
     pip_cfg = load_config(CONFIGS / "replay-pip.yaml")
     fmm_cfg = load_config(CONFIGS / "replay-fmm.yaml")
@@ -206,6 +214,29 @@ def test_detector_training_runs_resumes_and_exports_a_loadable_checkpoint(tmp_pa
     det = detector(Recording(sorted(RECORDINGS.glob("trial_*"))[0]).frame(0).rgb)
     assert det.masks.shape[1:] == (300, 300) and len(det.labels) == len(det.scores)
 
+
+def test_detector_crops_draw_a_rare_object_class_as_often_as_a_common_one():
+    from adapters.replica.detector_training import crops, object_pixels
+
+    labels = np.zeros((2, 64, 64), np.int16)
+    labels[0, 10:40, 10:40] = 4  # 900 pixels of a common class
+    labels[1, 50:52, 50:52] = 5  # 4 pixels of a rare one
+    objects = object_pixels(labels)
+    assert [len(o) for o in objects] == [900, 4]
+    rgb = np.zeros((2, 64, 64, 3), np.uint8)
+    _, y = crops(rgb, labels, objects, 400, 16, np.random.default_rng(0), on_object=1.0)
+    rare = (y == 5).flatten(1).any(1).float().mean().item()
+    assert y.dtype == torch.int64 and 0.4 < rare < 0.6
+
+
+def test_replica_palette_keeps_every_alfred_type_apart_in_chromaticity():
+    from adapters.replica.palette import ALFRED_OBJECT_TYPES, STUFF_COLOURS, chromaticity, replica_colour
+
+    colours = np.array([replica_colour(t) for t in ALFRED_OBJECT_TYPES] + list(STUFF_COLOURS.values()))
+    chroma = chromaticity(colours)
+    n = len(ALFRED_OBJECT_TYPES)  # each object type against every other colour (floor and wall are close)
+    gap = np.linalg.norm(chroma[:n, None] - chroma[None], axis=-1) + np.eye(n, len(chroma))
+    assert gap.min() > 0.06 and colours.max() <= 0.92
 
 
 @pytest.mark.skipif(not (Path(__file__).resolve().parents[2] / "shared" / "alfred" / "json_2.1.0").is_dir(),

@@ -39,6 +39,8 @@ class KukaWorldConfig(TypedConfig):
         "states take first: the top earlier in COLOURS, or the constraint listed first")
     train_tasks: list[Literal["stack", "rearrange"]] = Field(["stack", "rearrange"],
                                                              description="training: tasks drawn in turn")
+    plan_samples: int = Field(1, ge=1, description="plans drawn (in one batch) per pick-and-place; "
+                              "the move most of them read wins, the earliest drawn on a tie")
 
 
 class KukaWorld:
@@ -78,12 +80,13 @@ class KukaWorld:
                 pick, place = expert_move(task)
             else:
                 started = time.perf_counter()
-                plan = planner.plan(self.request(task))
+                plans = planner.plan_batch([self.request(task)] * self.config.plan_samples)
                 blocks = task.blocks()
-                top, place = read_plan(plan.path_map, plan.goal_map, blocks)
+                moves = [read_plan(p.path_map, p.goal_map, blocks) for p in plans]
+                top, place = max(moves, key=moves.count)  # max keeps the first of equal counts
                 pick = cell_of(*blocks[top][:2])
                 stats["plans"] += 1
-                stats["denoiser_calls"] += plan.denoiser_calls
+                stats["denoiser_calls"] += plans[0].denoiser_calls
                 stats["planning_seconds"] += time.perf_counter() - started
             task.move(pick, place)
         return task, stats

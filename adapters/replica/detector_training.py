@@ -26,7 +26,7 @@ WIDTH = 24
 
 
 def frames_and_labels(folders: list[Path], classes: list[str] | None = None):
-    """Stacked RGB frames (N, H, W, 3) uint8, class maps (N, H, W) int64 and the class list."""
+    """Stacked RGB frames (N, H, W, 3) uint8, class maps (N, H, W) int16 and the class list."""
     recs = [Recording(f) for f in folders]
     if classes is None:
         types = sorted({v for r in recs for v in r.instance_labels.values()} - set(STUFF))
@@ -34,7 +34,7 @@ def frames_and_labels(folders: list[Path], classes: list[str] | None = None):
     index = {c: i for i, c in enumerate(classes)}
     rgbs, maps = [], []
     for rec in recs:
-        lut = np.zeros(max(rec.instance_labels) + 1, np.int64)
+        lut = np.zeros(max(rec.instance_labels) + 1, np.int16)  # thousands of 300 x 300 maps
         for inst, label in rec.instance_labels.items():
             lut[inst] = index.get(label, 0)  # a class unknown to the vocabulary counts as background
         for fr in rec.frames():
@@ -43,15 +43,26 @@ def frames_and_labels(folders: list[Path], classes: list[str] | None = None):
     return np.stack(rgbs), np.stack(maps), classes
 
 
-def crops(rgb: np.ndarray, labels: np.ndarray, objects: np.ndarray, n: int, size: int, rng,
+def object_pixels(labels: np.ndarray) -> list[np.ndarray]:
+    """(frame, row, col) of every object pixel, one array per object class that has any."""
+    found = np.argwhere(labels >= len(STUFF))
+    cls = labels[found[:, 0], found[:, 1], found[:, 2]]
+    order = np.argsort(cls, kind="stable")
+    found, cls = found[order], cls[order]
+    return np.split(found, np.flatnonzero(np.diff(cls)) + 1) if len(found) else []
+
+
+def crops(rgb: np.ndarray, labels: np.ndarray, objects: list[np.ndarray], n: int, size: int, rng,
           on_object: float = 0.75) -> tuple[torch.Tensor, torch.Tensor]:
     """n random size x size crops (B, 3, size, size) floats and their class maps; a share
-    ``on_object`` of them centred on a random object pixel."""
+    ``on_object`` of them centred on a pixel of an object class drawn uniformly (a class seen in a
+    handful of frames is drawn as often as the counter tops)."""
     h, w = rgb.shape[1:3]
     xs, ys = [], []
     for _ in range(n):
-        if len(objects) and rng.random() < on_object:
-            k, r, c = objects[rng.integers(len(objects))]
+        if objects and rng.random() < on_object:
+            pixels = objects[rng.integers(len(objects))]
+            k, r, c = pixels[rng.integers(len(pixels))]
             r0 = int(np.clip(r - size // 2 + rng.integers(-size // 4, size // 4 + 1), 0, h - size))
             c0 = int(np.clip(c - size // 2 + rng.integers(-size // 4, size // 4 + 1), 0, w - size))
         else:
@@ -59,7 +70,7 @@ def crops(rgb: np.ndarray, labels: np.ndarray, objects: np.ndarray, n: int, size
         xs.append(rgb[k, r0:r0 + size, c0:c0 + size])
         ys.append(labels[k, r0:r0 + size, c0:c0 + size])
     x = torch.from_numpy(np.stack(xs)).permute(0, 3, 1, 2).float() / 255.0
-    return x, torch.from_numpy(np.stack(ys))
+    return x, torch.from_numpy(np.stack(ys)).long()
 
 
 def pixel_iou(model: SegNet, rgb: np.ndarray, labels: np.ndarray, classes: list[str]) -> dict:
@@ -105,7 +116,7 @@ def train_detector(cfg, resume: bool = False, log=print, progress: bool = True) 
     optimizer = torch.optim.Adam(model.parameters(), lr=tc.learning_rate)
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, tc.max_steps)
     # objects cover about 1 % of the pixels: most crops are centred on one, the rest are drawn at random
-    objects = np.argwhere(labels >= len(STUFF))
+    objects = object_pixels(labels)
     state_path, start, wall = out / "state.pt", 0, 0.0
     if resume and state_path.is_file():
         state = torch.load(state_path, weights_only=True)
@@ -137,7 +148,9 @@ def train_detector(cfg, resume: bool = False, log=print, progress: bool = True) 
                         "schedule": schedule.state_dict(), "step": done,
                         "wall_seconds": wall + time.perf_counter() - started}, state_path)
     wall += time.perf_counter() - started
-    final = save_segnet(model, classes, WIDTH, out / "final")
+    final = save_segnet(model, classes, WIDTH, out / "final",
+                        training={"steps": tc.max_steps, "frames": len(rgb), "recordings": len(folders),
+                                  "wall_seconds": round(wall, 1)})
     h_rgb, h_labels, _ = frames_and_labels(find_recordings(resolve(wc.recordings)), classes)
     scores = {"train_wall_seconds": round(wall, 1), "frames": len(rgb),
               "held_out_pixel": pixel_iou(model, h_rgb, h_labels, classes)}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from film_pip.viz import label_colour
+from adapters.replica.palette import replica_colour
 from mapping.grid import SemanticGrid
 
 UNSEEN, FREE, OBSTACLE = (190, 190, 190), (255, 255, 255), (60, 60, 60)
@@ -22,7 +22,7 @@ def map_image(grid: SemanticGrid, categories: list[str], goal_type: str | None, 
     img[grid.explored] = FREE
     img[grid.obstacle] = OBSTACLE
     for k, name in enumerate(categories):
-        img[grid.semantic[k]] = (np.array(label_colour(name)) * 255).astype(np.uint8)
+        img[grid.semantic[k]] = (np.array(replica_colour(name)) * 255).astype(np.uint8)
     if path_map is not None:  # canvas channels are 5x coarser than FILM's map
         up = np.kron(np.asarray(path_map) >= 0.5, np.ones((s // path_map.shape[0],) * 2, bool))
         img[up] = (0.5 * img[up] + 0.5 * np.array([230, 40, 200])).astype(np.uint8)

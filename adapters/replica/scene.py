@@ -24,7 +24,7 @@ from scipy import ndimage
 from adapters.alfred.geometry import STEP, MapFrame, Pose
 from adapters.alfred.scene import SceneMap
 from adapters.pybullet_client import PybulletClient
-from film_pip.viz import label_colour
+from adapters.replica.palette import STUFF_COLOURS, replica_colour
 from mapping.camera import Intrinsics, camera_to_world
 from mapping.frame import MapGeometry
 
@@ -39,7 +39,6 @@ RECEPTACLES = {
 }
 STUFF = {1: "floor", 2: "wall", 3: "furniture"}
 FIRST_OBJECT = 10
-STUFF_COLOURS = {1: (0.85, 0.8, 0.7), 2: (0.92, 0.92, 0.9), 3: (0.55, 0.4, 0.3)}
 
 
 @dataclass(frozen=True)
@@ -133,7 +132,7 @@ class ReplicaScene(PybulletClient):
         centre = self._cell_xy(self.scene.size // 2, self.scene.size // 2)
         floor = Box((centre[0], centre[1], -0.05), (extent, extent, 0.05), 1)
         for box in [floor] + self.boxes:
-            colour = STUFF_COLOURS.get(box.instance) or label_colour(self.instance_labels[box.instance])
+            colour = STUFF_COLOURS.get(box.instance) or replica_colour(self.instance_labels[box.instance])
             vis = p.createVisualShape(p.GEOM_BOX, halfExtents=box.half, rgbaColor=[*colour, 1.0], physicsClientId=cid)
             body = p.createMultiBody(baseMass=0, baseVisualShapeIndex=vis, basePosition=box.centre, physicsClientId=cid)
             self._body_instance[body] = box.instance

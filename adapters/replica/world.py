@@ -37,7 +37,7 @@ class DetectorDataConfig(StrictModel):
 
     recordings: str = Field("runs/replica-seg/recordings", description="recorded once, reused when present")
     split: Literal["train", "valid_seen", "valid_unseen"] = "train"
-    episodes: int = Field(80, ge=1)
+    episodes: int = Field(400, ge=1)
     max_actions: int | None = Field(30, ge=1, description="only experts of at most this many moves")
     seed: int = 0
 
