@@ -185,7 +185,8 @@ def replica_tables() -> list[str]:
                 f"`python benchmarks/replica_bench.py closed-loop --n {path.stem.split('-n')[-1].split('-')[0]}` · machine: "
                 f"{cl['machine']}" + (f", {cl['load']}" if cl.get("load") else ""), "",
                 "The same episodes and rules at map level (DESIGN.md 6.3's ray-cast view) and live in the replica "
-                "(render -> replay perception -> open3d mapping -> the FILM slot). ms per step of each stage.", "",
+                "(render -> perception, the recorded masks unless the row says learned -> open3d mapping -> the FILM slot). "
+                "ms per step of each stage.", "",
                 "| row | SR | PLW-SR | collisions | steps | ms / step: render, perception, mapping, planning |",
                 "|---|---|---|---|---|---|"]
         for name, r in cl["rows"].items():

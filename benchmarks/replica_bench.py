@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+from adapters.replica.recording import find_recordings  # noqa: E402
 from alfred_bench import EPISODES, episode_file  # noqa: E402
 from compile_bench import RESULTS, machine  # noqa: E402
 from film_pip import registry  # noqa: E402
@@ -49,6 +50,15 @@ def slug(name: str) -> str:
     return "".join(ch if ch.isalnum() else "-" for ch in name.lower()).strip("-").replace("--", "-")
 
 
+def wanted(name: str, rows: list[str] | None, table: dict) -> bool:
+    """A row is run when no rows are named, when it is named exactly, or when a name that is not a
+    row's own is a substring of it."""
+    if not rows:
+        return True
+    names = {n.lower() for n in table}
+    return any(r.lower() == name.lower() or (r.lower() not in names and r.lower() in name.lower()) for r in rows)
+
+
 def closed_loop(args) -> None:
     source = episode_file("valid_unseen", 20, 300)
     lines = [line for line in source.read_text().splitlines() if line.strip()]
@@ -57,7 +67,7 @@ def closed_loop(args) -> None:
     eps.write_text("".join(lines[i] + "\n" for i in picked))
     rows = {}
     for name, (config, overrides) in CLOSED_LOOP_ROWS.items():
-        if args.rows and not any(r.lower() in name.lower() for r in args.rows):
+        if not wanted(name, args.rows, CLOSED_LOOP_ROWS):
             continue
         cfg = load_config(ROOT / config, overrides)
         world = registry.worlds.get(cfg.world.type)(cfg.world)
@@ -66,7 +76,8 @@ def closed_loop(args) -> None:
         started = time.perf_counter()
         summary = world.evaluate(build_planner(cfg.planner), world.read(eps), output=out, progress=True)
         summary["wall_seconds"] = round(time.perf_counter() - started, 1)
-        summary["command"] = f"film-pip eval {config} --episodes {eps.relative_to(ROOT)} --output {out.name}"
+        summary["command"] = (f"film-pip eval {config} {' '.join(overrides)} --episodes {eps.relative_to(ROOT)} "
+                              f"--output {out.name}").replace("  ", " ")
         rows[name] = summary
         print(name, json.dumps({k: summary.get(k) for k in ("sr", "plw_sr", "collisions", "ms_per_step")}))
     save(f"replica-closed-loop-n{args.n}-seed{args.seed}.json", rows,
@@ -78,7 +89,7 @@ def replay(args) -> None:
     shipped = args.recordings == "tests/data/recordings"
     tag = "" if shipped else f"-{slug(Path(args.recordings).name)}"
     for name, (config, overrides) in REPLAY_ROWS.items():
-        if args.rows and not any(r.lower() in name.lower() for r in args.rows):
+        if not wanted(name, args.rows, REPLAY_ROWS):
             continue
         overrides = overrides + ([] if shipped else [f"world.recordings={args.recordings}"])
         cfg = load_config(ROOT / config, overrides)
@@ -92,8 +103,8 @@ def replay(args) -> None:
         summary["command"] = f"film-pip run {config} {' '.join(overrides)}".strip()
         rows[name] = summary
         print(name, json.dumps(summary))
-    frames = sum(len(list((f / "rgb").glob("*.png"))) for f in Path(args.recordings).glob("*") if (f / "rgb").is_dir())
-    about = f"{sum(1 for f in Path(args.recordings).glob('*') if (f / 'rgb').is_dir())} recordings, {frames} frames"
+    folders = find_recordings(ROOT / args.recordings)
+    about = f"{len(folders)} recordings, {sum(len(list((f / 'rgb').glob('*.png'))) for f in folders)} frames"
     save(f"replica-replay{tag}.json", rows, {"recordings": args.recordings, "about": args.about or about})
 
 
@@ -110,13 +121,13 @@ def main() -> None:
     s = sub.add_parser("closed-loop")
     s.add_argument("--n", type=int, default=60)
     s.add_argument("--seed", type=int, default=400)
-    s.add_argument("--rows", nargs="*", default=None, help="substrings of row names to run")
+    s.add_argument("--rows", nargs="*", default=None, help="row names, or substrings of them, to run")
     s.add_argument("--load", default="", help="what else ran on the machine, for the timing columns")
     s.set_defaults(fn=closed_loop)
     s = sub.add_parser("replay")
     s.add_argument("--recordings", default="tests/data/recordings",
                    help="a folder of recordings (film-pip record); results go to their own file")
-    s.add_argument("--rows", nargs="*", default=None, help="substrings of row names to run")
+    s.add_argument("--rows", nargs="*", default=None, help="row names, or substrings of them, to run")
     s.add_argument("--about", default="", help="how the recordings were made, for the table's header")
     s.set_defaults(fn=replay)
     args = parser.parse_args()

@@ -1,12 +1,13 @@
 """The replica's colours: one per ALFRED object type, as far apart in chromaticity as they can be.
 
 Shading scales a face's RGB and keeps its ratios, so what a detector can tell classes apart by is
-chromaticity, ``rgb / rgb.sum()``. Random colours (``film_pip.viz.label_colour``) put ten pairs of
-ALFRED's types within 0.011 of each other there, and FloorLamp and Sofa within 0.014 in plain RGB:
-no detector could separate them. This palette places the 110 types by farthest-point sampling over
-the chromaticity triangle, away from the floor, wall and furniture colours, at a fixed brightness
-(largest channel 0.9): the closest pair is 0.07 apart. A type outside ALFRED's list keeps its
-random colour.
+chromaticity, ``rgb / rgb.sum()``. Random colours (``film_pip.viz.label_colour``) put 18 pairs of
+ALFRED's 110 types within 0.011 of each other there, and FloorLamp and Sofa within 0.014 in plain RGB
+(under 4 of 255 levels), margins a small network trained on a handful of frames per class does not
+learn (the same recipe: object pixel mIoU 0.55 with them, 0.87 with this palette; benchmarks/NOTES.md).
+This palette places the 110 types by farthest-point sampling over the chromaticity triangle, away
+from the floor, wall and furniture colours, at a fixed brightness (largest channel 0.9): the closest
+pair is 0.07 apart. A type outside ALFRED's list keeps its random colour.
 """
 
 from __future__ import annotations
