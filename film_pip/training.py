@@ -15,8 +15,9 @@ import logging
 import os
 import shutil
 import time
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import torch
 from accelerate import Accelerator
@@ -175,13 +176,31 @@ def init_weights(pipe: PIPPipeline, spec: str, log: Callable[[str], None] = prin
     log(f"initialised from {spec}")
 
 
+@contextmanager
+def flushed_denormals() -> Iterator[None]:
+    """Compute with denormal floats flushed to zero, then restore what the process had.
+
+    Tiny values late in training turn denormal, and x86 CPUs compute on those many times slower (the
+    replica detector: 3.3 steps/s at step 500, 1.1 at step 2000, 4.6 again with the flush). The mode
+    is process-wide, so it must not outlive the training (hypothesis, for one, refuses to run under it).
+    """
+    before = (torch.tensor([1e-39]) * 1.0).item() == 0.0  # a denormal survives unless flushing is on
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(before)
+
+
 def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None] = print,
           progress: bool = True) -> Path:
     """Train, export the EMA weights to ``<output_dir>/final`` (fp16) and return that path."""
+    with flushed_denormals():
+        return _train(cfg, resume, log, progress)
+
+
+def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], progress: bool) -> Path:
     tc = cfg.train
-    # tiny values late in training turn denormal, and x86 CPUs compute on those many times slower
-    # (the replica detector: 3.3 steps/s at step 500, 1.1 at step 2000, 4.6 again with this)
-    torch.set_flush_denormal(True)
     if tc.target == "world":  # e.g. a perception module of the world; the core does not know it
         world = registry.worlds.get(cfg.world.type)(cfg.world)
         if not hasattr(world, "train"):

@@ -296,3 +296,16 @@ def test_regression_warmup_trains_a_diffusion_model_without_noise(tiny_model_cfg
         noisy = [diffusion_loss(pipe, tiny_data, idx, torch.Generator().manual_seed(s), 4.0, cpu) for s in (1, 2)]
     torch.testing.assert_close(warm[0], warm[1])
     assert not torch.isclose(noisy[0], noisy[1])
+
+
+def test_training_flushes_denormals_and_leaves_the_process_as_it_was():
+    """Flushing speeds up late training on x86; the mode is process-wide, so it must end with it."""
+    from film_pip.training import flushed_denormals
+
+    def tiny() -> float:
+        return (torch.tensor([1e-39]) * 1.0).item()
+
+    assert tiny() != 0.0
+    with flushed_denormals():
+        assert tiny() == 0.0
+    assert tiny() != 0.0
