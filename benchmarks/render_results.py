@@ -199,6 +199,10 @@ def replica_tables() -> list[str]:
     return out
 
 
+def _megabytes(folder: Path) -> float:
+    return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file()) / 1e6
+
+
 def training_times() -> list[str]:
     out = ["## Training wall time of the shipped checkpoints", "",
            "From each checkpoint's `planner_config.json` (a detector's `config.json`), `training`, written by "
@@ -208,13 +212,13 @@ def training_times() -> list[str]:
            "|---|---|---|---|---|---|---|"]
     for cfg in sorted((ROOT / "film_pip" / "checkpoints").glob("*/planner_config.json")):
         t = json.loads(cfg.read_text()).get("training", {})
-        size = sum(p.stat().st_size for p in cfg.parent.rglob("*") if p.is_file()) / 1e6
+        size = _megabytes(cfg.parent)
         out.append(f"| {cfg.parent.name} | `film-pip train configs/{TRAIN_CONFIG.get(cfg.parent.name, cfg.parent.name)}.yaml` | "
                    f"{t.get('init_from') or 'scratch'} | {t.get('steps')} | "
                    f"{t.get('states')} | {t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")
     for cfg in sorted((ROOT / "perception" / "checkpoints").glob("*/config.json")):  # learned detectors
         t = json.loads(cfg.read_text()).get("training", {})
-        size = sum(p.stat().st_size for p in cfg.parent.rglob("*") if p.is_file()) / 1e6
+        size = _megabytes(cfg.parent)
         out.append(f"| {cfg.parent.name} (detector) | `film-pip train configs/detector-learned.yaml` | scratch | "
                    f"{t.get('steps')} | {t.get('frames')} frames of {t.get('recordings')} recordings | "
                    f"{t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")

@@ -23,7 +23,6 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from adapters.replica.recording import find_recordings  # noqa: E402
 from alfred_bench import EPISODES, episode_file  # noqa: E402
 from compile_bench import RESULTS, machine  # noqa: E402
 from film_pip import registry  # noqa: E402
@@ -103,9 +102,9 @@ def replay(args) -> None:
         summary["command"] = f"film-pip run {config} {' '.join(overrides)}".strip()
         rows[name] = summary
         print(name, json.dumps(summary))
-    folders = find_recordings(ROOT / args.recordings)
-    about = f"{len(folders)} recordings, {sum(len(list((f / 'rgb').glob('*.png'))) for f in folders)} frames"
-    save(f"replica-replay{tag}.json", rows, {"recordings": args.recordings, "about": args.about or about})
+    first = next(iter(rows.values()), None)  # every row replays the same recordings
+    about = args.about or (f"{first['episodes']} recordings, {first['frames']} frames" if first else "")
+    save(f"replica-replay{tag}.json", rows, {"recordings": args.recordings, "about": about})
 
 
 def save(filename: str, rows: dict, extra: dict) -> None:
