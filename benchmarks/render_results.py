@@ -92,6 +92,9 @@ def alfred_table() -> list[str]:
                 "quoted, not compared cell by cell (SR / PLWSR / GC / PLWGC): "
                 + "; ".join(f"{m} seen {' / '.join(map(str, v['seen']))}, unseen {' / '.join(map(str, v['unseen']))}"
                             for m, v in PAPER_T1.items()) + ".", "",
+                "Partial observability is the map level's camera view (`world.visibility: camera`, FILM's camera "
+                "over walls, furniture and objects; see the view check further down). The shipped checkpoints' "
+                "training canvases used the flat ray test (`world.train_visibility: ray`).", "",
                 "The rows ran two at a time on the 2 cores, so their planning ms / step are only indicative; the "
                 "timing table below compares the backends fairly.", ""]
         for setting, rows in t1["settings"].items():
@@ -184,7 +187,7 @@ def replica_tables() -> list[str]:
                 f"Episodes: `{cl['episodes']}` (valid_unseen, drawn from the 20-trajectory sample) · command: "
                 f"`python benchmarks/replica_bench.py closed-loop --n {path.stem.split('-n')[-1].split('-')[0]}` · machine: "
                 f"{cl['machine']}" + (f", {cl['load']}" if cl.get("load") else ""), "",
-                "The same episodes and rules at map level (DESIGN.md 6.3's ray-cast view) and live in the replica "
+                "The same episodes and rules at map level (DESIGN.md 6.3, what the map-level camera view sees) and live in the replica "
                 "(render -> perception, the recorded masks unless the row says learned -> open3d mapping -> the FILM slot). "
                 "ms per step of each stage.", "",
                 "| row | SR | PLW-SR | collisions | steps | ms / step: render, perception, mapping, planning |",
@@ -196,6 +199,20 @@ def replica_tables() -> list[str]:
             out.append(f"| {name} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | {r['collisions']} | "
                        f"{r['steps_mean']:.1f} | {timing} |")
         out += ["", "Commands: " + ", ".join(f"`{r['command']}`" for r in cl["rows"].values()), ""]
+    if vc := _load("visibility-check"):
+        out += ["## The map level's view against the replica's camera (issues 3 and 4)", "",
+                f"Command: `{vc['command']}` · {vc['episodes']} valid_unseen episodes, {vc['poses']} expert poses · "
+                f"machine: {vc['machine']}", "",
+                "At each pose the replica renders FILM's camera; its depth points mark the 25 cm cells it sees, and "
+                "an object counts as seen with 20 pixels in the frame. Each view of the map level is scored against "
+                "that: cell IoU, and the share of the camera's objects it sees and of its objects the camera sees.", "",
+                "| view | cell IoU | cells / pose (camera) | objects the camera sees, seen | objects seen, the camera sees |",
+                "|---|---|---|---|---|"]
+        for name, r in vc["rows"].items():
+            out.append(f"| {name} | {r['cell_iou']:.3f} | {r['cells_seen_by_model_per_pose']:.1f} "
+                       f"({r['cells_seen_by_camera_per_pose']:.1f}) | {r['camera_objects_the_model_sees']:.3f} | "
+                       f"{r['model_objects_the_camera_sees']:.3f} |")
+        out.append("")
     return out
 
 

@@ -9,7 +9,8 @@ import pytest
 from adapters.alfred.data import AlfredDataError, ObjectId, default_root, iter_trajectories, load_trajectory
 from adapters.alfred.episodes import build_episodes, episode_line, expert_poses, parse_episode, EpisodeError
 from adapters.alfred.geometry import MapFrame, Pose, integrate
-from adapters.alfred.scene import visible_cells
+from adapters.alfred.scene import SceneMap
+from adapters.alfred.visibility import CameraView, visible_cells
 
 ROOT = default_root()
 pytestmark = pytest.mark.skipif(not (ROOT / "json_2.1.0").is_dir(), reason="ALFRED data not beside the checkout")
@@ -90,6 +91,43 @@ def test_furniture_is_seen_into_and_deep_non_free_space_occludes():
     seen = visible_cells(free, (16, 20), film_o=90.0)  # facing +row, towards the counter
     assert seen[18, 20] and seen[20, 20] and seen[22, 20]  # a sink 3 cells into the counter is seen
     assert not seen[25, 20]  # 2 m into non-free space is not
+
+
+def _island_scene() -> SceneMap:
+    """Open floor with a counter island (rows 20-21, columns 15-25) holding a mug on top and a CD
+    inside, and a wall (rows 34+) that nothing touches."""
+    free = np.ones((48, 48), bool)
+    free[20:22, 15:26] = False
+    free[34:, :] = False
+    frame = MapFrame(0, 0, 48)
+    place = lambda r, c, y: (-r * 0.25, y, c * 0.25)  # noqa: E731  (x, y, z) of a cell's centre
+    positions = {("CounterTop", (20, 17)): place(20, 17, 0.9), ("Mug", (20, 20)): place(20, 20, 0.95),
+                 ("CD", (21, 23)): place(21, 23, 0.2)}
+    return SceneMap(frame, free, list(positions), {}, positions)
+
+
+def test_camera_view_sees_over_counters_not_through_walls():
+    scene = _island_scene()
+    s = scene.surfaces()
+    assert s.furniture[20, 20] and s.height[20, 20] < 0.9 and s.height[20, 17] == 0.9  # under the mug; counter
+    assert s.height[34, 20] == 2.5 and s.height[10, 10] == 0.0
+    seen, objects = CameraView().look(scene, (16, 20), film_o=90.0)  # facing +row, towards the island
+    assert seen[20, 20] and ("Mug", (20, 20)) in objects  # the counter top and the mug on it
+    assert ("CD", (21, 23)) not in objects  # inside the counter
+    assert not seen[22, 20] and seen[30, 20]  # the floor just behind the counter is hidden, the room beyond is not
+    assert not seen[17, 20] and not seen[16, 20] and not seen[12, 20]  # under the image, the own cell, behind
+    assert not seen[36, 20]  # behind the wall
+    seen_wall, _ = CameraView().look(scene, (30, 20), film_o=90.0)
+    assert seen_wall[34, 20] and not seen_wall[40, 20]
+
+
+def test_camera_view_keeps_to_the_tilted_image():
+    free = np.ones((48, 48), bool)
+    seen = CameraView().visible_cells(SceneMap(MapFrame(0, 0, 48), free).surfaces(), (24, 10), film_o=0.0)
+    # a camera tilted 45 degrees down spans about +-60 degrees of the floor at its bottom edge, +-27 at
+    # its top: 34 degrees off the heading is in view at 0.9 m and out of it at 4.5 m
+    assert seen[22, 13] and not seen[14, 25]
+    assert not seen[24, 10 + 25]  # beyond 5 m of depth
 
 
 def test_expert_replay_meets_the_success_rule_in_the_world():

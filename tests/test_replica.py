@@ -256,3 +256,32 @@ def test_closed_loop_plays_live_frames_under_the_map_level_rules(tmp_path):
     assert summary["episodes"] == 1 and set(summary["ms_per_step"]) == {"render", "perception", "mapping", "planning"}
     assert summary["ms_per_step"]["render"] > 0 and summary["ms_per_step"]["mapping"] > 0
     assert json.loads((tmp_path / "r.summary.json").read_text())["ms_per_step"] == summary["ms_per_step"]
+
+
+def test_the_map_level_camera_view_sees_what_the_replica_camera_sees():
+    from adapters.alfred.data import AlfredDataError, iter_trajectories
+    from adapters.alfred.episodes import EpisodeError, build_episodes
+    from adapters.alfred.geometry import integrate
+    from adapters.alfred.visibility import CameraView, RayView
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+
+    world = AlfredNavWorld(AlfredNavWorldConfig())
+    traj = next(t for t in iter_trajectories("valid_unseen", limit=1) if not isinstance(t, AlfredDataError))
+    episode = next(e for e in build_episodes(traj) if not isinstance(e, EpisodeError))
+    scene = world.scene(episode)
+    replica = ReplicaScene(scene)
+    scores = {"camera": [0, 0, 0, 0], "ray": [0, 0, 0, 0]}  # cells in both, in either; objects in both, seen
+    try:
+        for pose in integrate(episode.start_pose, episode.expert_actions)[:12]:
+            cell, heading = scene.frame.cell(pose.ix, pose.iz), scene.frame.film_o(pose.rotation)
+            true_cells, true_objects = replica.camera_sees(pose)
+            for name, view in (("camera", CameraView()), ("ray", RayView())):
+                cells, objects = view.look(scene, cell, heading)
+                s = scores[name]
+                s[0] += (cells & true_cells).sum(); s[1] += (cells | true_cells).sum()  # noqa: E702
+                s[2] += len(objects & true_objects); s[3] += len(objects | true_objects)  # noqa: E702
+    finally:
+        replica.close()
+    cam, ray = ({k: (s[0] / s[1], s[2] / max(s[3], 1)) for k, s in scores.items()}[k] for k in ("camera", "ray"))
+    assert cam[0] > 0.6 and cam[0] > ray[0] + 0.15  # cell IoU
+    assert cam[1] > ray[1]  # object IoU

@@ -10,10 +10,20 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
 from adapters.alfred.data import FloorPlan, ObjectId, Trajectory
 from adapters.alfred.episodes import expert_poses
 from adapters.alfred.geometry import STEP, MapFrame, Pose
+
+WALL_HEIGHT = 2.5
+FURNITURE_HEIGHT = 0.9
+SMALL, LARGE, SLAB = 0.12, 0.3, 0.04  # the replica's objects: small cubes; receptacles: LARGE x LARGE x SLAB slabs
+RECEPTACLES = {
+    "ArmChair", "Bathtub", "BathtubBasin", "Bed", "Cabinet", "Cart", "CoffeeMachine", "CoffeeTable", "CounterTop",
+    "Desk", "DiningTable", "Drawer", "Dresser", "Fridge", "GarbageCan", "LaundryHamper", "Microwave", "Ottoman",
+    "Safe", "Shelf", "SideTable", "Sink", "SinkBasin", "Sofa", "StoveBurner", "TVStand", "Toilet", "Television",
+}
 
 
 @dataclass
@@ -25,6 +35,7 @@ class SceneMap:
     sub_cells: dict[tuple[str, tuple[int, int]], tuple[int, int]] = field(default_factory=dict)
     # (type, cell) -> the object's ALFRED position (x, y, z) in metres (y up): replica scenes use it
     positions: dict[tuple[str, tuple[int, int]], tuple[float, float, float]] = field(default_factory=dict)
+    _surfaces: dict[int, "Surfaces"] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def size(self) -> int:
@@ -36,6 +47,49 @@ class SceneMap:
 
     def object_types(self) -> list[str]:
         return sorted({t for t, _ in self.objects})
+
+    def surfaces(self, depth_cells: int = 4) -> "Surfaces":
+        """What stands on each cell, as the replica builds it (see ``Surfaces``)."""
+        if depth_cells not in self._surfaces:
+            self._surfaces[depth_cells] = self._build_surfaces(depth_cells)
+        return self._surfaces[depth_cells]
+
+    def _build_surfaces(self, depth_cells: int) -> "Surfaces":
+        free = self.free
+        near_free = ndimage.binary_dilation(free, np.ones((2 * depth_cells + 1,) * 2, bool)) & ~free
+        holds = np.zeros(free.shape, bool)
+        top = np.full(free.shape, FURNITURE_HEIGHT)
+        for (kind, cell), (_, y, _) in self.positions.items():
+            holds[cell] = True
+            if kind not in RECEPTACLES and 0.3 <= y <= 1.2:
+                top[cell] = min(top[cell], max(y - SMALL / 2.0 - 0.01, 0.3))
+        furniture = near_free & ndimage.binary_dilation(holds, np.ones((3, 3), bool))
+        height = np.where(near_free, np.where(furniture, top, WALL_HEIGHT), 0.0)
+        tops = {}
+        objects_top = np.zeros(free.shape)
+        for (kind, cell), (_, y, _) in self.positions.items():
+            if kind in RECEPTACLES:  # the replica's slab on the furniture's top, or at its own height if higher
+                tops[kind, cell] = max(y, (height[cell] if furniture[cell] else 0.0) + SLAB / 2.0) + SLAB / 2.0
+            else:
+                tops[kind, cell] = max(y, SMALL / 2.0) + SMALL / 2.0
+            objects_top[cell] = max(objects_top[cell], tops[kind, cell])
+        return Surfaces(height, furniture, near_free, objects_top, tops)
+
+
+@dataclass
+class Surfaces:
+    """The height of what stands on each cell: the floor (0) on free cells; furniture on non-free
+    cells within ``depth_cells`` of free space that hold an object or touch one, its top just under
+    the lowest small object standing on it between 0.3 and 1.2 m (what lies lower is inside a drawer
+    or cabinet), else at counter height (0.9 m); room-height walls (2.5 m) on the other non-free
+    cells within ``depth_cells``. Deeper cells hold nothing: walls hide them, and behind furniture
+    the replica shows bare floor there."""
+
+    height: np.ndarray  # (S, S) metres
+    furniture: np.ndarray  # (S, S) bool
+    near_free: np.ndarray  # (S, S) bool
+    objects_top: np.ndarray  # (S, S) metres: the top of the highest object on a cell, 0 where none
+    object_tops: dict[tuple[str, tuple[int, int]], float]  # (type, cell) -> its top, metres
 
 
 def _plan_object_ids(traj: Trajectory) -> list[ObjectId]:
@@ -69,37 +123,3 @@ def build_scene(traj: Trajectory, plan: FloorPlan, size: int = 48) -> SceneMap:
         found.setdefault((kind, frame.cell_of(x, z)), (x, y, z))
     subs = {key: frame.sub_cell(x, z) for key, (x, _, z) in found.items()}
     return SceneMap(frame, free, list(found), subs, found)
-
-
-def visible_cells(free: np.ndarray, cell: tuple[int, int], film_o: float, fov_deg: float = 60.0,
-                  range_m: float = 5.0, see_into_m: float = 1.0) -> np.ndarray:
-    """Cells seen from ``cell`` facing ``film_o`` (FILM degrees): inside the horizontal field of view
-    and the range, and not occluded.
-
-    Non-free space occludes only once a ray has crossed more than ``see_into_m`` of it. The camera
-    stands above counters, tables and sinks (a sink's centre lies half a metre into its counter,
-    and no free cell is nearer), so the first metre of furniture is seen; deeper non-free space
-    (walls, the rest of the house) hides what lies beyond. ``see_into_m=0`` makes every non-free
-    cell a wall: the blocking cell itself is seen, nothing behind it."""
-    size = free.shape[0]
-    reach = range_m / STEP
-    rows, cols = np.mgrid[0:size, 0:size]
-    dr, dc = rows - cell[0], cols - cell[1]
-    dist = np.hypot(dr, dc)
-    angle = np.degrees(np.arctan2(dr, dc))  # FILM: 0 = +col, 90 = +row
-    off = np.abs((angle - film_o + 180.0) % 360.0 - 180.0)
-    cand = (dist <= reach) & ((off <= fov_deg / 2.0) | (dist < 1.0))
-    tr, tc = np.nonzero(cand)
-    n = int(np.ceil(reach * 2)) + 2
-    t = np.linspace(0.0, 1.0, n)[None, :]
-    pr = np.rint(cell[0] + (tr[:, None] - cell[0]) * t).astype(int)
-    pc = np.rint(cell[1] + (tc[:, None] - cell[1]) * t).astype(int)
-    between = ~(((pr == tr[:, None]) & (pc == tc[:, None])) | ((pr == cell[0]) & (pc == cell[1])))
-    # count distinct cells, not samples: a ray samples each cell about twice
-    fresh = np.ones_like(pr, bool)
-    fresh[:, 1:] = (pr[:, 1:] != pr[:, :-1]) | (pc[:, 1:] != pc[:, :-1])
-    crossed = ((~free[pr, pc]) & between & fresh).sum(1)
-    visible = crossed <= int(round(see_into_m / STEP))
-    seen = np.zeros_like(free)
-    seen[tr[visible], tc[visible]] = True
-    return seen

@@ -8,7 +8,8 @@ import numpy as np
 
 from adapters.alfred.episodes import AlfredEpisode
 from adapters.alfred.geometry import Pose, heading_error
-from adapters.alfred.scene import SceneMap, visible_cells
+from adapters.alfred.scene import SceneMap
+from adapters.alfred.visibility import CameraView, RayView
 
 FILM_SCALE = 5  # FILM's 5 cm cells per 25 cm canvas cell
 SUCCESS_RADIUS_M = 1.5
@@ -20,10 +21,10 @@ class AlfredNavTask:
     rotations by 90 degrees, and success = Stop within 1.5 m of the target, facing its quadrant."""
 
     def __init__(self, episode: AlfredEpisode, scene: SceneMap, observability: str = "partial",
-                 fov_deg: float = 60.0, range_m: float = 5.0, see_into_m: float = 1.0):
+                 view: CameraView | RayView | None = None):
         self.episode, self.scene = episode, scene
         self.observability = observability
-        self.fov_deg, self.range_m, self.see_into_m = fov_deg, range_m, see_into_m
+        self.view = view or CameraView()
         self.pose = episode.start_pose
         self.poses: list[Pose] = [self.pose]
         self.actions: list[str] = []
@@ -33,6 +34,7 @@ class AlfredNavTask:
         size = scene.size
         self.observed = np.ones((size, size), bool) if observability == "full" else np.zeros((size, size), bool)
         self.visited = np.zeros((size, size), bool)
+        self.seen_objects: set[tuple[str, tuple[int, int]]] = set()
         self._look()
 
     # -- state -----------------------------------------------------------------------------
@@ -53,8 +55,9 @@ class AlfredNavTask:
         if self.scene.frame.inside(cell):
             self.visited[cell] = True
             if self.observability != "full":
-                self.observed |= visible_cells(self.scene.free, cell, self.scene.frame.film_o(self.pose.rotation),
-                                               self.fov_deg, self.range_m, self.see_into_m)
+                seen, objects = self.view.look(self.scene, cell, self.scene.frame.film_o(self.pose.rotation))
+                self.observed |= seen
+                self.seen_objects |= objects
 
     def distance_to_target(self, pose: Pose | None = None) -> float:
         pose = pose or self.pose
@@ -93,7 +96,9 @@ class AlfredNavTask:
 
     # -- what the agent knows --------------------------------------------------------------
     def known_objects(self) -> list[tuple[str, tuple[int, int]]]:
-        return [(t, c) for t, c in self.scene.objects if self.observed[c]]
+        if self.observability == "full":
+            return list(self.scene.objects)
+        return [key for key in self.scene.objects if key in self.seen_objects]
 
     def target_found(self) -> bool:
         kind = self.episode.target.type

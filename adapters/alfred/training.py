@@ -25,6 +25,7 @@ from adapters.alfred.episodes import AlfredEpisode, EpisodeError, build_episodes
 from adapters.alfred.geometry import integrate
 from adapters.alfred.scene import build_scene
 from adapters.alfred.task import AlfredNavTask
+from adapters.alfred.world import view_of
 from adapters.film.planner import canvas_request, instruction_of
 from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import gaussian_blob
@@ -78,7 +79,7 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
         bar.update(1)
         poses = integrate(ep.start_pose, ep.expert_actions)
         observability = "full" if rng.random() < c.train_full_fraction else c.observability
-        task = AlfredNavTask(ep, scene, observability, c.fov_degrees, c.view_range_m, c.see_into_m)
+        task = AlfredNavTask(ep, scene, observability, view_of(c, training=True))
         categories = scene.object_types()
         cells = [scene.frame.cell(p.ix, p.iz) for p in poses]
         if not all(scene.frame.inside(x) for x in cells):

@@ -18,6 +18,7 @@ from pydantic import Field, model_validator
 from adapters.alfred.data import AlfredDataError, load_floor_plan, load_trajectory, resolve_root
 from adapters.alfred.episodes import AlfredEpisode, EpisodeError, read_episodes
 from adapters.alfred.scene import SceneMap, build_scene
+from adapters.alfred.visibility import CameraView, RayView
 from adapters.alfred.task import AlfredNavTask
 from adapters.film.conventions import ACTION_NAMES
 from film_pip.config import TypedConfig
@@ -28,9 +29,19 @@ class AlfredNavWorldConfig(TypedConfig):
     type: Literal["alfred_nav"] = "alfred_nav"
     alfred_root: str | None = Field(None, description="ALFRED data folder; null = ../shared/alfred beside the checkout")
     observability: Literal["full", "partial"] = "partial"
+    visibility: Literal["camera", "ray"] = Field(
+        "camera", description="partial: what a pose sees. camera = FILM's camera (camera_height_m up, "
+                              "camera_pitch_deg down, a square image fov_degrees wide) over what stands on each "
+                              "cell (walls, counter-height furniture, objects), as the replica renders it; ray = "
+                              "a flat ray test that sees see_into_m into non-free space")
+    train_visibility: Literal["camera", "ray"] = Field(
+        "ray", description="training: the view that partial-observability training canvases are drawn with "
+                           "(the shipped alfred-nav checkpoints were trained on ray)")
     fov_degrees: float = Field(60.0, gt=0, le=360)
-    view_range_m: float = Field(5.0, gt=0)
-    see_into_m: float = Field(1.0, ge=0, description="partial: furniture is seen into this deep; deeper non-free space occludes")
+    view_range_m: float = Field(5.0, gt=0, description="camera: depth along the optical axis; ray: distance")
+    see_into_m: float = Field(1.0, ge=0, description="ray: non-free space is seen into this deep; deeper occludes")
+    camera_height_m: float = Field(1.55, gt=0)
+    camera_pitch_deg: float = Field(45.0, ge=0, le=90, description="camera: tilt below the horizon")
     map_size: int = Field(48, ge=16, description="canvas cells of 25 cm")
     goal_sigma: float = Field(2.0, ge=0, description="training: goal belief blob width while the target is unseen")
     goal_at: Literal["stand", "object"] = Field(
@@ -57,6 +68,12 @@ class AlfredNavWorldConfig(TypedConfig):
         return self
 
 
+def view_of(c: AlfredNavWorldConfig, training: bool = False) -> CameraView | RayView:
+    if (c.train_visibility if training else c.visibility) == "camera":
+        return CameraView(c.fov_degrees, c.view_range_m, c.camera_height_m, c.camera_pitch_deg)
+    return RayView(c.fov_degrees, c.view_range_m, c.see_into_m)
+
+
 class AlfredNavWorld:
     config_class = AlfredNavWorldConfig
     name = "alfred_nav"
@@ -78,9 +95,7 @@ class AlfredNavWorld:
         return self._scenes[key]
 
     def make_task(self, episode: AlfredEpisode) -> AlfredNavTask:
-        c = self.config
-        return AlfredNavTask(episode, self.scene(episode), c.observability, c.fov_degrees, c.view_range_m,
-                             c.see_into_m)
+        return AlfredNavTask(episode, self.scene(episode), self.config.observability, view_of(self.config))
 
     def training_set(self, data, log=print):
         from adapters.alfred.training import training_set

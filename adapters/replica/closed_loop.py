@@ -2,8 +2,9 @@
 
 The rules of an episode are the map-level ones of DESIGN.md 6.3 (``AlfredNavTask``: moves onto
 free cells only, success within 1.5 m facing the target); what changes is what the planner is
-shown. Instead of the cells a ray test says are visible, it gets the map that perception and
-mapping built from the frames the replica rendered at the poses the agent actually reached.
+shown. Instead of the cells and objects that the map-level view says are visible, it gets the map
+that perception and mapping built from the frames the replica rendered at the poses the agent
+actually reached.
 """
 
 from __future__ import annotations

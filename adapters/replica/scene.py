@@ -1,11 +1,13 @@
 """A pybullet replica of an ALFRED floor plan (DESIGN.md 6.4), rendered by FILM's camera.
 
 - Floor: a slab with its top at Z = 0 (THOR's floor, y = 0).
-- Cells that are not free: boxes, up to ``depth_cells`` (4, the map level's 1 m of sight into
-  non-free space) from free space; deeper cells are never seen and get no box. A non-free cell
-  that holds an object (or touches one) is furniture, counter height or lower so that the objects
-  on it show; the others are room-height walls. ALFRED's reachable grid keeps the agent's radius
-  off the furniture, so a counter's front objects often lie three or four cells from free space.
+- Cells that are not free: boxes, up to ``depth_cells`` (4) from free space, as
+  ``SceneMap.surfaces`` lays them out (the map level's camera view reads the same layout). A
+  non-free cell that holds an object (or touches one) is furniture, counter height or lower so
+  that the objects on it show; the others are room-height walls. Deeper cells get no box: walls
+  hide them, and over furniture the camera sees bare floor there. ALFRED's reachable grid keeps
+  the agent's radius off the furniture, so a counter's front objects often lie three or four cells
+  from free space.
 - Objects: labelled, coloured cubes at their ALFRED positions and heights; receptacles (counters,
   tables, sinks, ...) are larger than small objects.
 
@@ -19,24 +21,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
-from scipy import ndimage
 
 from adapters.alfred.geometry import STEP, MapFrame, Pose
-from adapters.alfred.scene import SceneMap
+from adapters.alfred.scene import LARGE, RECEPTACLES, SLAB, SMALL, SceneMap
 from adapters.pybullet_client import PybulletClient
 from adapters.replica.palette import STUFF_COLOURS, replica_colour
 from mapping.camera import Intrinsics, camera_to_world
 from mapping.frame import MapGeometry
 
-WALL_HEIGHT = 2.5
-FURNITURE_HEIGHT = 0.9
 INSET = 0.01  # box faces that look onto free space stay 1 cm inside their cell
-SMALL, LARGE, SLAB = 0.12, 0.3, 0.04  # small objects: cubes; receptacles: LARGE x LARGE x SLAB slabs
-RECEPTACLES = {
-    "ArmChair", "Bathtub", "BathtubBasin", "Bed", "Cabinet", "Cart", "CoffeeMachine", "CoffeeTable", "CounterTop",
-    "Desk", "DiningTable", "Drawer", "Dresser", "Fridge", "GarbageCan", "LaundryHamper", "Microwave", "Ottoman",
-    "Safe", "Shelf", "SideTable", "Sink", "SinkBasin", "Sofa", "StoveBurner", "TVStand", "Toilet", "Television",
-}
 STUFF = {1: "floor", 2: "wall", 3: "furniture"}
 FIRST_OBJECT = 10
 
@@ -94,20 +87,11 @@ class ReplicaScene(PybulletClient):
     def _layout(self, depth_cells: int) -> None:
         free = self.scene.free
         size = free.shape[0]
-        near_free = ndimage.binary_dilation(free, np.ones((2 * depth_cells + 1,) * 2, bool)) & ~free
+        surfaces = self.scene.surfaces(depth_cells)
+        furniture, top = surfaces.furniture, surfaces.height
         objects = sorted(self.scene.positions.items())
-        # furniture: non-free cells that hold an object or touch one. Its top sits
-        # just under the lowest small object standing on it between 0.3 and 1.2 m (what lies lower
-        # is inside a drawer or cabinet and stays hidden), else at counter height.
-        holds = np.zeros(free.shape, bool)
-        top = np.full(free.shape, FURNITURE_HEIGHT)
-        for (kind, cell), (_, y, _) in objects:
-            holds[cell] = True
-            if kind not in RECEPTACLES and 0.3 <= y <= 1.2:
-                top[cell] = min(top[cell], max(y - SMALL / 2.0 - 0.01, 0.3))
-        furniture = near_free & ndimage.binary_dilation(holds, np.ones((3, 3), bool))
-        for r, c in zip(*np.nonzero(near_free)):
-            height = float(top[r, c]) if furniture[r, c] else WALL_HEIGHT
+        for r, c in zip(*np.nonzero(surfaces.near_free)):
+            height = float(top[r, c])
             x, y = self._cell_xy(r, c)
             # inset the faces that look onto free space (rows grow with -X, columns with +Y)
             inset = [INSET if 0 <= r + dr < size and 0 <= c + dc < size and free[r + dr, c + dc] else 0.0
@@ -163,6 +147,24 @@ class ReplicaScene(PybulletClient):
         return rgb, depth, ids
 
     # -- ground truth ------------------------------------------------------------------------
+    def camera_sees(self, pose: Pose, min_pixels: int = 20, max_range: float = 5.0
+                    ) -> tuple[np.ndarray, set[tuple[str, tuple[int, int]]]]:
+        """What the camera sees at a pose, on the 25 cm canvas: the cells its depth points (up to
+        ``max_range`` of depth) fall in, and the objects (type, cell) with ``min_pixels`` in the frame.
+        The map level's ``CameraView`` is measured against it (``benchmarks/visibility_check.py``)."""
+        from mapping.pointcloud import depth_to_points
+
+        _, depth, ids = self.render(pose)
+        points, _ = depth_to_points(depth, self.camera.intrinsics, self.camera.pose(pose), max_range=max_range)
+        f, size = self.scene.frame, self.scene.size
+        rows = np.rint(f.r0 - points[:, 0] / STEP).astype(int)
+        cols = np.rint(points[:, 1] / STEP - f.c0).astype(int)
+        inside = (rows >= 0) & (rows < size) & (cols >= 0) & (cols < size)
+        cells = np.zeros((size, size), bool)
+        cells[rows[inside], cols[inside]] = True
+        inst, counts = np.unique(ids[ids >= FIRST_OBJECT], return_counts=True)
+        return cells, {self.object_keys[int(i)] for i, n in zip(inst, counts) if n >= min_pixels}
+
     def true_map(self, band: tuple[float, float] = (0.15, 1.8)) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """The replica's top-down truth on FILM's 5 cm map: obstacles (any box that reaches into
         the height band) and, per object class, the cells where it is the topmost surface, as a
