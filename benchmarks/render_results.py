@@ -198,7 +198,7 @@ def replica_tables() -> list[str]:
                       else f"planning {r['planning_ms_per_step']:.1f}")
             out.append(f"| {name} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | {r['collisions']} | "
                        f"{r['steps_mean']:.1f} | {timing} |")
-        out += ["", "Commands: " + ", ".join(f"`{r['command']}`" for r in cl["rows"].values()), ""]
+        out += commands(cl["rows"]) + [""]
     if vc := _load("visibility-check"):
         out += ["## The map level's view against the replica's camera (issues 3 and 4)", "",
                 f"Command: `{vc['command']}` · {vc['episodes']} valid_unseen episodes, {vc['poses']} expert poses · "

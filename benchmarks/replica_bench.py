@@ -75,6 +75,7 @@ def closed_loop(args) -> None:
         started = time.perf_counter()
         summary = world.evaluate(build_planner(cfg.planner), world.read(eps), output=out, progress=True)
         summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+        summary["machine"] = machine() + (f", {args.load}" if args.load else "")  # rows may come from several runs
         summary["command"] = (f"film-pip eval {config} {' '.join(overrides)} --episodes {eps.relative_to(ROOT)} "
                               f"--output {out.name}").replace("  ", " ")
         rows[name] = summary
@@ -108,9 +109,14 @@ def replay(args) -> None:
 
 
 def save(filename: str, rows: dict, extra: dict) -> None:
+    """Merge rows into a results file; the file's first machine and load stay (each row of a later run
+    names its own machine)."""
     path = RESULTS / filename
-    old = json.loads(path.read_text())["rows"] if path.is_file() else {}
-    path.write_text(json.dumps({"machine": machine(), **extra, "rows": {**old, **rows}}, indent=2))
+    before = json.loads(path.read_text()) if path.is_file() else {}
+    head = {"machine": machine(), **extra}
+    if before.get("rows"):
+        head = {**head, **{k: v for k, v in before.items() if k in ("machine", "load")}}
+    path.write_text(json.dumps({**head, "rows": {**before.get("rows", {}), **rows}}, indent=2))
     print(f"wrote {path}")
 
 
