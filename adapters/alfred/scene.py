@@ -8,6 +8,7 @@ ids in the plan, and from the floor plan's receptacle ids (``Type|x|y|z``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy import ndimage
@@ -66,14 +67,12 @@ class SceneMap:
         furniture = near_free & ndimage.binary_dilation(holds, np.ones((3, 3), bool))
         height = np.where(near_free, np.where(furniture, top, WALL_HEIGHT), 0.0)
         tops = {}
-        objects_top = np.zeros(free.shape)
         for (kind, cell), (_, y, _) in self.positions.items():
             if kind in RECEPTACLES:  # the replica's slab on the furniture's top, or at its own height if higher
                 tops[kind, cell] = max(y, (height[cell] if furniture[cell] else 0.0) + SLAB / 2.0) + SLAB / 2.0
             else:
                 tops[kind, cell] = max(y, SMALL / 2.0) + SMALL / 2.0
-            objects_top[cell] = max(objects_top[cell], tops[kind, cell])
-        return Surfaces(height, furniture, near_free, objects_top, tops)
+        return Surfaces(height, furniture, near_free, tops)
 
 
 @dataclass
@@ -88,8 +87,15 @@ class Surfaces:
     height: np.ndarray  # (S, S) metres
     furniture: np.ndarray  # (S, S) bool
     near_free: np.ndarray  # (S, S) bool
-    objects_top: np.ndarray  # (S, S) metres: the top of the highest object on a cell, 0 where none
     object_tops: dict[tuple[str, tuple[int, int]], float]  # (type, cell) -> its top, metres
+
+    @cached_property
+    def objects_top(self) -> np.ndarray:
+        """(S, S) metres: the top of the highest object on each cell, 0 where none."""
+        out = np.zeros(self.height.shape)
+        for (_, cell), top in self.object_tops.items():
+            out[cell] = max(out[cell], top)
+        return out
 
 
 def _plan_object_ids(traj: Trajectory) -> list[ObjectId]:

@@ -13,6 +13,18 @@ from adapters.alfred.scene import LARGE, RECEPTACLES, SLAB, SMALL, SceneMap, Sur
 from mapping.camera import camera_axes
 
 
+def _lines(cell: tuple[int, int], tr: np.ndarray, tc: np.ndarray, n: int
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The cells (rows, cols) that n samples of the line from ``cell`` to each (fractional) target
+    fall in, whether a sample lies between the two cells (in neither), and the samples' fractions."""
+    t = np.linspace(0.0, 1.0, n)[None, :]
+    r, c = tr[:, None], tc[:, None]
+    pr = np.rint(cell[0] + (r - cell[0]) * t).astype(int)
+    pc = np.rint(cell[1] + (c - cell[1]) * t).astype(int)
+    between = ~(((pr == np.rint(r)) & (pc == np.rint(c))) | ((pr == cell[0]) & (pc == cell[1])))
+    return pr, pc, between, t
+
+
 def visible_cells(free: np.ndarray, cell: tuple[int, int], film_o: float, fov_deg: float = 60.0,
                   range_m: float = 5.0, see_into_m: float = 1.0) -> np.ndarray:
     """Cells seen from ``cell`` facing ``film_o`` (FILM degrees): inside the horizontal field of view
@@ -32,11 +44,7 @@ def visible_cells(free: np.ndarray, cell: tuple[int, int], film_o: float, fov_de
     off = np.abs((angle - film_o + 180.0) % 360.0 - 180.0)
     cand = (dist <= reach) & ((off <= fov_deg / 2.0) | (dist < 1.0))
     tr, tc = np.nonzero(cand)
-    n = int(np.ceil(reach * 2)) + 2
-    t = np.linspace(0.0, 1.0, n)[None, :]
-    pr = np.rint(cell[0] + (tr[:, None] - cell[0]) * t).astype(int)
-    pc = np.rint(cell[1] + (tc[:, None] - cell[1]) * t).astype(int)
-    between = ~(((pr == tr[:, None]) & (pc == tc[:, None])) | ((pr == cell[0]) & (pc == cell[1])))
+    pr, pc, between, _ = _lines(cell, tr, tc, int(np.ceil(reach * 2)) + 2)
     # count distinct cells, not samples: a ray samples each cell about twice
     fresh = np.ones_like(pr, bool)
     fresh[:, 1:] = (pr[:, 1:] != pr[:, :-1]) | (pc[:, 1:] != pc[:, :-1])
@@ -92,12 +100,7 @@ class CameraView:
         ok = (depth > 1e-6) & (depth <= self.range_m)
         ok &= (np.abs(offset @ right) <= tan_half * depth) & (np.abs(offset @ down) <= tan_half * depth)
         idx = np.flatnonzero(ok)
-        n = int(np.ceil(3 * self.range_m / STEP)) + 2
-        t = np.linspace(0.0, 1.0, n)[None, :]
-        r, c = tr[idx][:, None], tc[idx][:, None]
-        pr = np.rint(cell[0] + (r - cell[0]) * t).astype(int)
-        pc = np.rint(cell[1] + (c - cell[1]) * t).astype(int)
-        between = ~(((pr == np.rint(r)) & (pc == np.rint(c))) | ((pr == cell[0]) & (pc == cell[1])))
+        pr, pc, between, t = _lines(cell, tr[idx], tc[idx], int(np.ceil(3 * self.range_m / STEP)) + 2)
         sight = self.eye_m + (z[idx][:, None] - self.eye_m) * t
         ok[idx] = ~((height[pr, pc] > sight + 1e-6) & between).any(1)
         return ok
