@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+from tqdm.auto import tqdm
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -49,7 +49,7 @@ def main() -> None:
     eps = random.Random(args.seed).sample(eps, min(args.episodes, len(eps)))
     totals = {m: dict(inter=0, union=0, cam=0, model=0, obj_both=0, obj_cam=0, obj_model=0) for m in MODELS}
     started, replica, key, poses_n = time.perf_counter(), None, None, 0
-    for ep in sorted(eps, key=lambda e: e.trajectory_key):
+    for ep in tqdm(sorted(eps, key=lambda e: e.trajectory_key), desc="episodes", dynamic_ncols=True):
         scene = world.scene(ep)
         if key != ep.trajectory_key:
             if replica is not None:
@@ -71,6 +71,8 @@ def main() -> None:
                 t["obj_both"] += len(objs & cam_objects)
                 t["obj_cam"] += len(cam_objects)
                 t["obj_model"] += len(objs)
+    if replica is not None:
+        replica.close()
     rows = {}
     for name, t in totals.items():
         if not t["union"]:
