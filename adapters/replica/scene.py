@@ -156,12 +156,10 @@ class ReplicaScene(PybulletClient):
 
         _, depth, ids = self.render(pose)
         points, _ = depth_to_points(depth, self.camera.intrinsics, self.camera.pose(pose), max_range=max_range)
-        f, size = self.scene.frame, self.scene.size
-        rows = np.rint(f.r0 - points[:, 0] / STEP).astype(int)
-        cols = np.rint(points[:, 1] / STEP - f.c0).astype(int)
-        inside = (rows >= 0) & (rows < size) & (cols >= 0) & (cols < size)
-        cells = np.zeros((size, size), bool)
-        cells[rows[inside], cols[inside]] = True
+        rows, cols, inside = self.geometry.cells(points)  # FILM's 5 cm map; a canvas cell is 5 x 5 of it
+        fine = self.geometry.size // self.scene.size
+        cells = np.zeros((self.scene.size,) * 2, bool)
+        cells[rows[inside] // fine, cols[inside] // fine] = True
         inst, counts = np.unique(ids[ids >= FIRST_OBJECT], return_counts=True)
         return cells, {self.object_keys[int(i)] for i, n in zip(inst, counts) if n >= min_pixels}
 
