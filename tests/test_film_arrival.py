@@ -1,9 +1,8 @@
-"""psi at a plan's end in the FILM slot: the last leg to the goal object, and the search."""
+"""psi at a plan's end in the FILM slot: the last leg to the goal object."""
 
 import numpy as np
 
-from adapters.film.arrival import (Instance, chosen_instance, fine_centre, frontier_leg, stand_for,
-                                   weighted_instances)
+from adapters.film.arrival import Instance, chosen_instance, fine_centre, stand_for, weighted_instances
 from adapters.film.conventions import ROTATE_LEFT, ROTATE_RIGHT, STOP, face_heading
 from film_pip.types import Plan
 
@@ -105,12 +104,3 @@ def test_fine_centre_reads_the_side_of_the_cell_the_object_is_on():
     fine[5:8, 10:13] = True  # the top-left 3 x 3 of canvas cell (1, 2)
     r, c = fine_centre(fine, instance, 5)
     assert r < 1.0 and c < 2.0 and abs(r - 0.8) < 1e-6
-
-
-def test_frontier_leg_walks_to_the_nearest_known_cell_next_to_unknown_space():
-    observed = np.zeros((10, 10), bool)
-    observed[:, :6] = True
-    passable = np.ones((10, 10), bool)
-    leg = frontier_leg(passable, observed, (5, 1))
-    assert leg and leg[-1] == (5, 5)
-    assert frontier_leg(passable, np.ones((10, 10), bool), (5, 1)) == []

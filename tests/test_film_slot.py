@@ -6,6 +6,7 @@ import pytest
 from adapters.film.conventions import MOVE_AHEAD, ROTATE_LEFT, ROTATE_RIGHT, STOP, pose_to_cell, turn_or_go
 from adapters.film.fmm_backend import FILMFMM, FILMFMMConfig
 from adapters.film.planner import FILMPlanner, canvas_request, pool_max
+from adapters.film.search import SearchConfig
 
 
 def inputs(cell=(120, 120), o=0.0, goal_cell=None, obstacles=(), size=240):
@@ -135,17 +136,49 @@ def test_recorded_planner_inputs_replay_to_the_same_actions():
         assert [planner.plan(s) for s in steps] == actions, path.name
 
 
-def test_grid_backend_looks_around_for_an_unseen_goal_before_stopping():
-    """A grid plan that ends without the goal object in sight turns to look for it, then stops."""
+def _sink_slot(search=None, backend=None):
     from film_pip.planners.fmm import FMMPlanner
 
-    planner = FILMPlanner(FMMPlanner())
+    planner = FILMPlanner(backend or FMMPlanner(), search)
     planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
     inp = inputs((122, 122), 0.0)
     inp["sem_map_pred"] = np.zeros((1, 240, 240), np.float32)
+    return planner, inp
+
+
+def test_grid_backend_looks_around_for_an_unseen_goal_before_stopping():
+    """A grid plan that ends without the goal object in sight turns to look for it, then stops
+    (``look_min_gain=0``: every quarter turn)."""
+    planner, inp = _sink_slot(SearchConfig(look_min_gain=0))
     actions = [planner.plan(inp) for _ in range(4)]
     assert actions[:3] == [ROTATE_LEFT] * 3
     assert STOP in actions or planner.plan(inp) == STOP
+
+
+def test_look_around_turns_only_towards_unseen_space():
+    planner, inp = _sink_slot()
+    assert planner.plan(inp) == STOP  # the whole map is known: no turn can show anything new
+    planner, inp = _sink_slot()
+    inp["exp_pred"][150:, :] = 0.0  # unknown beyond +row (FILM o = 90, a left turn from o = 0)
+    assert planner.plan(inp) == ROTATE_LEFT
+    planner, inp = _sink_slot()
+    inp["exp_pred"][:95, :] = 0.0  # unknown beyond -row (o = 270)
+    assert planner.plan(inp) == ROTATE_RIGHT
+
+
+def test_search_walks_to_a_frontier_after_its_look_arounds_unless_told_to_stop():
+    from film_pip.planners.fmm import FMMPlanner
+    from film_pip.types import Plan
+
+    class StaysPut(FMMPlanner):  # a backend whose plans never leave the agent's cell
+        def plan(self, request):
+            return Plan(np.zeros(request.shape), None, [request.agent], [])
+
+    for until_found, moves in ((True, True), (False, False)):
+        planner, inp = _sink_slot(SearchConfig(max_look_arounds=0, until_found=until_found), StaysPut())
+        inp["exp_pred"][:, 170:] = 0.0  # unknown ahead, 2.4 m away: beyond what a look shows as new
+        actions = [planner.plan(inp) for _ in range(4)]
+        assert (MOVE_AHEAD in actions) == moves and (STOP in actions) != moves
 
 
 def test_slot_keeps_the_heading_the_instruction_was_given_in():

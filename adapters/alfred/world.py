@@ -21,6 +21,7 @@ from adapters.alfred.scene import SceneMap, build_scene
 from adapters.alfred.visibility import CameraView, RayView
 from adapters.alfred.task import AlfredNavTask
 from adapters.film.conventions import ACTION_NAMES
+from adapters.film.search import SearchConfig
 from film_pip.config import TypedConfig
 from film_pip.episode_files import evaluate_episodes
 
@@ -60,6 +61,9 @@ class AlfredNavWorldConfig(TypedConfig):
     eval_split: Literal["valid_seen", "valid_unseen", "holdout"] = Field(
         "valid_seen", description="quick_eval's split; holdout = the train split's trajectories on "
                                   "holdout_floor_plans, to choose a step count without the valid splits")
+
+    search: SearchConfig = Field(default_factory=SearchConfig,
+                                 description="the FILM slot's search for a goal object not yet seen")
 
     @model_validator(mode="after")
     def _holdout_named(self):
@@ -135,7 +139,7 @@ class AlfredNavWorld:
             if not task.done:
                 task.step("Stop")
             return task, {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
-        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner)
+        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, self.config.search)
         categories = task.scene.object_types()
         slot.reset(self.episode_info(episode, categories))
         while not task.done:

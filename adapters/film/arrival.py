@@ -9,9 +9,7 @@ choice is then covered at no risk to its first. The agent turns in 90 degree ste
 (45 degrees off every heading) is a coin toss for the +-45 degree rule; views closer to straight on
 are worth more.
 
-Search. A plan that ends without the object in sight went where the model believed it to be. After
-looking around, the agent asks for a new plan from the map it revealed; if that plan stays put, psi
-walks to the nearest frontier (a free cell next to unknown space) and looks again.
+A plan that ends without the object in sight is a search: ``adapters/film/search.py``.
 """
 
 from __future__ import annotations
@@ -149,13 +147,3 @@ def stand_for(passable: np.ndarray, agent: Cell, instances: list[Instance], head
     cell = (int(rows[order]), int(cols[order]))
     path = canonical_path(grid, agent, cell) if cell != agent else [agent]
     return list(path[1:]), HEADINGS[ks[order]]
-
-
-def frontier_leg(passable: np.ndarray, observed: np.ndarray, agent: Cell, min_steps: int = 2) -> list[Cell]:
-    """Waypoints to the nearest frontier cell at least ``min_steps`` away: a known, passable cell
-    with an unknown 4-neighbour. Empty when there is none."""
-    near_unknown = ndimage.binary_dilation(~observed, structure=ndimage.generate_binary_structure(2, 1))
-    frontier = observed & passable & near_unknown
-    rr, cc = np.indices(observed.shape)
-    frontier &= np.abs(rr - agent[0]) + np.abs(cc - agent[1]) >= min_steps
-    return walk_to_nearest(passable, agent, frontier) or []

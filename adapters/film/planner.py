@@ -15,8 +15,8 @@ The backend is any registered planner:
   routes never enter a known obstacle. Where a plan ends (``adapters/film/arrival.py``): with the
   goal object seen, psi walks the last leg to the pose that reaches the instances the plan's goal
   channel went for (between two, one that reaches both), faces the way it says and stops; with it
-  unseen, the agent looks around, asks for a new plan, and walks to the nearest frontier when that
-  plan stays put.
+  unseen, the agent looks towards what it has not seen yet, asks for a new plan, and walks to the
+  nearest frontier when that plan stays put (``adapters/film/search.py``, ``SearchConfig``).
 """
 
 from __future__ import annotations
@@ -31,7 +31,8 @@ from pydantic import BaseModel
 from adapters.film.conventions import (ROTATE_LEFT, STOP, face_heading, face_then_stop, pose_to_cell,
                                        turn_or_go)
 from adapters.film.fmm_backend import FILMFMM
-from adapters.film.arrival import frontier_leg, stand_for, weighted_instances
+from adapters.film.arrival import stand_for, weighted_instances
+from adapters.film.search import SearchConfig, best_look, frontier_leg
 from film_pip.planners.base import Planner, build_planner
 from mapping.canvas import pool_max
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
@@ -79,11 +80,11 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
 
 
 class FILMPlanner:
-    max_look_arounds = 8  # full turns at a plan's end that may lead to another plan or a search
     max_last_legs = 3  # walks from a plan's end to a standing cell of the seen goal object
 
-    def __init__(self, backend: Planner | FILMFMM):
+    def __init__(self, backend: Planner | FILMFMM, search: SearchConfig | None = None):
         self.backend = backend
+        self.search = search or SearchConfig()
         self.reset()
 
     @classmethod
@@ -157,8 +158,7 @@ class FILMPlanner:
     def _arrive(self, request: PlanRequest, inputs: dict, cell: tuple[int, int], heading: float) -> int:
         """At the plan's end. With the goal object in sight: walk the last leg to the pose that
         reaches the instances the plan went for, face the way it says and stop. Without it (the
-        plan went where the object was believed to be): look around, a quarter turn at a time; a
-        full turn that does not find it ends in one more plan from the map it revealed, then Stop."""
+        plan went where the object was believed to be): the search of ``adapters/film/search.py``."""
         goal = np.asarray(inputs.get("goal", np.zeros(1))) > 0.5
         if inputs.get("found_goal") and goal.any():
             instances = weighted_instances(pool_max(goal), goal, self.plan_obj, request.agent, POOL)
@@ -174,20 +174,32 @@ class FILMPlanner:
             top = max(instances, key=lambda inst: inst.weight).mask
             return face_then_stop(goal & np.kron(top, np.ones((POOL, POOL), bool)), cell, heading)
         if self.look_turns < 3:
-            self.look_turns += 1
-            return ROTATE_LEFT
-        if self.look_arounds < self.max_look_arounds:
+            turn = self._look_turn(request, heading)
+            if turn is not None:
+                self.look_turns += 1
+                return turn
+        self.look_turns = 0
+        if self.look_arounds < self.search.max_look_arounds:
             self.look_arounds += 1
-            self.look_turns = 0
             action = self._replan_and_go(request, cell, heading)
             if action is not None:
                 return action
-            if request.observed is not None:
-                leg = frontier_leg(request.passable, request.observed, request.agent)
-                if leg:
-                    self.route, self.route_end = leg, leg[-1]
-                    return self._towards(self.route[0], cell, heading)
+        elif not self.search.until_found:
+            return STOP
+        if request.observed is not None:
+            leg = frontier_leg(request.passable, request.observed, request.agent)
+            if leg:
+                self.route, self.route_end = leg, leg[-1]
+                return self._towards(self.route[0], cell, heading)
         return STOP
+
+    def _look_turn(self, request: PlanRequest, heading: float) -> int | None:
+        """A quarter turn of the look-around, or None when it is over: every turn left, or (with
+        ``look_min_gain``) a turn towards the heading that still shows the most unknown space."""
+        if not self.search.look_min_gain or request.observed is None:
+            return ROTATE_LEFT
+        target = best_look(request.observed, request.passable, request.agent, heading, self.search.look_min_gain)
+        return None if target is None else face_heading(heading, target)
 
     def _replan_and_go(self, request: PlanRequest, cell: tuple[int, int], heading: float) -> int | None:
         """A new plan from here and the first action along it; None when it does not move."""

@@ -48,7 +48,8 @@ class ReplicaNavWorld(AlfredNavWorld):
     """ALFRED navigation where every frame is rendered and mapped (``world.type: replica`` eval)."""
 
     def __init__(self, replica_config, detector, depth_source):
-        super().__init__(AlfredNavWorldConfig(alfred_root=replica_config.alfred_root, observability="partial"))
+        super().__init__(AlfredNavWorldConfig(alfred_root=replica_config.alfred_root, observability="partial",
+                                             search=replica_config.search))
         self.replica_config = replica_config
         self.detector, self.depth_source = detector, depth_source  # built once, shared by every episode
         self.camera = FilmCamera()

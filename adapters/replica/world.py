@@ -17,6 +17,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, Field, field_validator
 
+from adapters.film.search import SearchConfig
 from adapters.replica.pipeline import build_module
 from adapters.replica.recording import Recording, RecordingError, find_recordings
 from film_pip import registry
@@ -53,6 +54,8 @@ class ReplicaWorldConfig(TypedConfig):
     target_min_pixels: int = Field(20, ge=1, description="pixels of the target in a frame that count as 'in view'")
     alfred_root: str | None = Field(None, description="closed loop and recording: ALFRED data; null = ../shared/alfred")
     detector_data: DetectorDataConfig = Field(default_factory=DetectorDataConfig)
+    search: SearchConfig = Field(default_factory=SearchConfig,
+                                 description="the FILM slot's search for a goal object not yet seen")
 
     @field_validator("detector", mode="before")
     @classmethod
@@ -98,7 +101,7 @@ class ReplicaWorld:
 
         out = Path(output)
         detector, depth = self.modules()
-        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner)
+        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, self.config.search)
         mapping = self.config.mapping.model_dump()
         items = list(self.recordings())[:limit]
 

@@ -1,0 +1,75 @@
+"""What psi does in the FILM slot while the goal object is not yet on the map: where to look, where to walk.
+
+A plan that ends without the object in sight went where the model believed it to be. psi then looks
+around, but only towards headings whose view would still show unknown space (a quarter turn costs a
+step, and FILM's camera already saw what lies ahead), asks for a new plan from the map it revealed,
+and, when that plan stays put, walks to the nearest frontier (a known free cell beside unknown
+space) and looks again, until the object is seen or no frontier is left.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field
+from scipy import ndimage
+
+from adapters.film.arrival import HEADINGS, walk_to_nearest
+from film_pip.config import StrictModel
+from film_pip.grid import Cell
+
+
+class SearchConfig(StrictModel):
+    """The FILM slot's search for a goal object not yet on the map (grid backends: pip, fmm, oracle)."""
+
+    look_min_gain: int = Field(
+        6, ge=0, description="a look-around turns only towards a heading whose view would show at least this "
+                             "many unknown 25 cm cells (0: three quarter turns every time)")
+    max_look_arounds: int = Field(8, ge=0, description="look-arounds at a plan's end that ask for a new plan")
+    until_found: bool = Field(
+        True, description="after max_look_arounds, keep walking to frontiers until the object is seen or none is "
+                          "left (false: stop there)")
+
+
+LINE_SAMPLES = 12  # points along each line of sight tested against known obstacles
+
+
+def view_gain(observed: np.ndarray, passable: np.ndarray, agent: Cell, heading: float,
+              fov_degrees: float = 60.0, near_cells: float = 2.0, far_cells: float = 16.0) -> int:
+    """Unknown cells that a look along ``heading`` (FILM's o: 0 faces +column, 90 faces +row) could
+    show: inside the view's wedge and range, with no known obstacle on the line to them."""
+    rr, cc = np.indices(observed.shape)
+    dr, dc = rr - agent[0], cc - agent[1]
+    dist = np.hypot(dr, dc)
+    off = np.abs((np.degrees(np.arctan2(dr, dc)) - heading + 180.0) % 360.0 - 180.0)
+    wedge = (off <= fov_degrees / 2.0) & (dist >= near_cells) & (dist <= far_cells) & ~observed
+    if not wedge.any():
+        return 0
+    known_obstacle = observed & ~passable
+    rows, cols = np.nonzero(wedge)
+    clear = np.ones(len(rows), bool)
+    for t in np.linspace(0.0, 1.0, LINE_SAMPLES + 2)[1:-1]:
+        r = np.rint(agent[0] + t * (rows - agent[0])).astype(int)
+        c = np.rint(agent[1] + t * (cols - agent[1])).astype(int)
+        clear &= ~known_obstacle[r, c]
+    return int(clear.sum())
+
+
+def best_look(observed: np.ndarray, passable: np.ndarray, agent: Cell, heading: float,
+              min_gain: int) -> int | None:
+    """The heading, other than the current one, whose look shows the most unknown cells (ties: the
+    fewer turns); None when no heading shows ``min_gain`` cells."""
+    current = int(round(heading / 90.0)) % 4 * 90
+    gains = {h: view_gain(observed, passable, agent, h) for h in HEADINGS if h != current}
+    turns = lambda h: min((h - current) % 360, (current - h) % 360)  # noqa: E731
+    best = max(gains, key=lambda h: (gains[h], -turns(h)))
+    return best if gains[best] >= min_gain else None
+
+
+def frontier_leg(passable: np.ndarray, observed: np.ndarray, agent: Cell, min_steps: int = 2) -> list[Cell]:
+    """Waypoints to the nearest frontier cell at least ``min_steps`` away: a known, passable cell
+    with an unknown 4-neighbour. Empty when there is none."""
+    near_unknown = ndimage.binary_dilation(~observed, structure=ndimage.generate_binary_structure(2, 1))
+    frontier = observed & passable & near_unknown
+    rr, cc = np.indices(observed.shape)
+    frontier &= np.abs(rr - agent[0]) + np.abs(cc - agent[1]) >= min_steps
+    return walk_to_nearest(passable, agent, frontier) or []
