@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import Field
 from scipy import ndimage
 
-from adapters.film.arrival import HEADINGS, walk_to_nearest
+from adapters.film.arrival import HEADINGS, quarter_turns, walk_to_nearest
 from film_pip.config import StrictModel
 from film_pip.grid import Cell
 
@@ -60,8 +60,7 @@ def best_look(observed: np.ndarray, passable: np.ndarray, agent: Cell, heading: 
     fewer turns); None when no heading shows ``min_gain`` cells."""
     current = int(round(heading / 90.0)) % 4 * 90
     gains = {h: view_gain(observed, passable, agent, h) for h in HEADINGS if h != current}
-    turns = lambda h: min((h - current) % 360, (current - h) % 360)  # noqa: E731
-    best = max(gains, key=lambda h: (gains[h], -turns(h)))
+    best = max(gains, key=lambda h: (gains[h], -quarter_turns(heading, h)))
     return best if gains[best] >= min_gain else None
 
 
