@@ -1,0 +1,79 @@
+"""How often the map level's view shows an episode's target along the expert's own path (issue 3).
+
+    python benchmarks/target_in_view.py --split valid_unseen --trajectories 60 --rows pip fmm
+
+Replays each episode's expert actions under ``world.visibility`` (camera by default) and records
+whether the target's type is seen at some pose. ALFRED's expert acts on its target right after the
+subgoal, so in THOR it was in view: episodes where it is not are ones no search can find the target
+in. With ``--rows`` (tags of ``alfred_bench.py table1`` result files, e.g. ``pip`` for
+``alfred-<split>-t<N>-partial-pip.jsonl``), each row's SR is split by that. Figures go to
+``benchmarks/results/target-in-view.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections import Counter
+from pathlib import Path
+
+from tqdm.auto import tqdm
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from alfred_bench import episode_file  # noqa: E402
+from compile_bench import RESULTS, invocation, machine  # noqa: E402
+from adapters.alfred.episodes import EpisodeError, read_episodes  # noqa: E402
+from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig  # noqa: E402
+
+
+def expert_sees_target(world: AlfredNavWorld, episodes: list) -> dict[str, bool]:
+    seen = {}
+    for ep in tqdm(episodes, desc="expert paths", dynamic_ncols=True):
+        task = world.make_task(ep)
+        found = task.target_found()
+        for action in ep.expert_actions:
+            task.step(action)
+            found = found or task.target_found()
+        seen[ep.id] = found
+    return seen
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--split", default="valid_unseen")
+    p.add_argument("--trajectories", type=int, default=60)
+    p.add_argument("--seed", type=int, default=300)
+    p.add_argument("--visibility", default="camera", choices=["camera", "ray"])
+    p.add_argument("--rows", nargs="*", default=[], help="table1 result tags to split by the expert's view")
+    args = p.parse_args()
+    path = episode_file(args.split, args.trajectories, args.seed)
+    episodes = [e for e in read_episodes(path) if not isinstance(e, EpisodeError)]
+    world = AlfredNavWorld(AlfredNavWorldConfig(visibility=args.visibility))
+    seen = expert_sees_target(world, episodes)
+    missed = Counter(e.target.type for e in episodes if not seen[e.id])
+    out = {"episodes": len(episodes), "in_view": round(sum(seen.values()) / len(seen), 3),
+           "never_in_view_by_type": dict(missed.most_common()), "rows": {}}
+    for tag in args.rows:
+        results = RESULTS / "runs" / f"alfred-{args.split}-t{args.trajectories}-partial-{tag}.jsonl"
+        if not results.is_file():
+            print(f"skipping {tag}: no {results.relative_to(ROOT)}")
+            continue
+        won = {r["id"]: r["success"] for r in map(json.loads, filter(str.strip, results.read_text().splitlines()))}
+        parts = {name: [won[i] for i in won if seen.get(i) is want] for name, want in (("in_view", True),
+                                                                                      ("never_in_view", False))}
+        out["rows"][tag] = {name: {"episodes": len(v), "sr": round(100.0 * sum(v) / max(len(v), 1), 1)}
+                            for name, v in parts.items()}
+    print(json.dumps(out, indent=2))
+    name = RESULTS / "target-in-view.json"
+    data = json.loads(name.read_text()) if name.is_file() else {}
+    data[f"{args.split}, t{args.trajectories}, {args.visibility}"] = {
+        **out, "command": invocation(), "machine": machine(), "episodes_file": str(path.relative_to(ROOT))}
+    name.write_text(json.dumps(data, indent=2))
+
+
+if __name__ == "__main__":
+    main()
