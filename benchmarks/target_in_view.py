@@ -6,7 +6,8 @@ Replays each episode's expert actions under ``world.visibility`` (camera by defa
 whether the target's type is seen at some pose. ALFRED's expert acts on its target right after the
 subgoal, so in THOR it was in view: episodes where it is not are ones no search can find the target
 in. With ``--rows`` (tags of ``alfred_bench.py table1`` result files, e.g. ``pip`` for
-``alfred-<split>-t<N>-partial-pip.jsonl``), each row's SR is split by that. Figures go to
+``alfred-<split>-t<N>-partial-pip.jsonl``), each row's SR is split by that, and its failures are
+counted by whether the agent ever saw the target and whether it stopped. Figures go to
 ``benchmarks/results/target-in-view.json``.
 """
 
@@ -42,6 +43,23 @@ def expert_sees_target(world: AlfredNavWorld, episodes: list) -> dict[str, bool]
     return seen
 
 
+def failures(world: AlfredNavWorld, episodes: dict, results: list[dict]) -> dict[str, int]:
+    """A row's failed episodes, replayed: did the agent ever see the target, and did it stop or run
+    out of steps."""
+    kinds = Counter()
+    for r in results:
+        if r["success"] or r["id"] not in episodes:
+            continue
+        task = world.make_task(episodes[r["id"]])
+        found = task.target_found()
+        for action in r["actions"]:
+            task.step(action)
+            found = found or task.target_found()
+        stopped = bool(r["actions"]) and r["actions"][-1] == "Stop"
+        kinds[f"{'seen' if found else 'never seen'}, {'stopped' if stopped else 'out of steps'}"] += 1
+    return dict(kinds)
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--split", default="valid_unseen")
@@ -62,11 +80,13 @@ def main() -> None:
         if not results.is_file():
             print(f"skipping {tag}: no {results.relative_to(ROOT)}")
             continue
-        won = {r["id"]: r["success"] for r in map(json.loads, filter(str.strip, results.read_text().splitlines()))}
+        lines = [json.loads(line) for line in results.read_text().splitlines() if line.strip()]
+        won = {r["id"]: r["success"] for r in lines}
         parts = {name: [won[i] for i in won if seen.get(i) is want] for name, want in (("in_view", True),
                                                                                       ("never_in_view", False))}
         out["rows"][tag] = {name: {"episodes": len(v), "sr": round(100.0 * sum(v) / max(len(v), 1), 1)}
                             for name, v in parts.items()}
+        out["rows"][tag]["failures"] = failures(world, {e.id: e for e in episodes}, lines)
     print(json.dumps(out, indent=2))
     name = RESULTS / "target-in-view.json"
     data = json.loads(name.read_text()) if name.is_file() else {}
