@@ -33,25 +33,33 @@ class SearchConfig(StrictModel):
 LINE_SAMPLES = 12  # points along each line of sight tested against known obstacles
 
 
-def view_gain(observed: np.ndarray, passable: np.ndarray, agent: Cell, heading: float,
-              fov_degrees: float = 60.0, near_cells: float = 2.0, far_cells: float = 16.0) -> int:
-    """Unknown cells that a look along ``heading`` (FILM's o: 0 faces +column, 90 faces +row) could
-    show: inside the view's wedge and range, with no known obstacle on the line to them."""
+def view_gains(observed: np.ndarray, passable: np.ndarray, agent: Cell, headings, fov_degrees: float = 60.0,
+               near_cells: float = 2.0, far_cells: float = 16.0) -> dict[int, int]:
+    """For each of ``headings`` (FILM's o: 0 faces +column, 90 faces +row), the unknown cells that a
+    look along it could show: inside the view's wedge and range, with no known obstacle on the line
+    to them. The geometry is computed once for all headings."""
     rr, cc = np.indices(observed.shape)
     dr, dc = rr - agent[0], cc - agent[1]
     dist = np.hypot(dr, dc)
-    off = np.abs((np.degrees(np.arctan2(dr, dc)) - heading + 180.0) % 360.0 - 180.0)
-    wedge = (off <= fov_degrees / 2.0) & (dist >= near_cells) & (dist <= far_cells) & ~observed
-    if not wedge.any():
-        return 0
+    angle = np.degrees(np.arctan2(dr, dc))
+    candidates = (dist >= near_cells) & (dist <= far_cells) & ~observed
     known_obstacle = observed & ~passable
-    rows, cols = np.nonzero(wedge)
-    clear = np.ones(len(rows), bool)
-    for t in np.linspace(0.0, 1.0, LINE_SAMPLES + 2)[1:-1]:
-        r = np.rint(agent[0] + t * (rows - agent[0])).astype(int)
-        c = np.rint(agent[1] + t * (cols - agent[1])).astype(int)
-        clear &= ~known_obstacle[r, c]
-    return int(clear.sum())
+    gains = {}
+    for heading in headings:
+        off = np.abs((angle - heading + 180.0) % 360.0 - 180.0)
+        rows, cols = np.nonzero(candidates & (off <= fov_degrees / 2.0))
+        clear = np.ones(len(rows), bool)
+        for t in np.linspace(0.0, 1.0, LINE_SAMPLES + 2)[1:-1] if len(rows) else ():
+            r = np.rint(agent[0] + t * (rows - agent[0])).astype(int)
+            c = np.rint(agent[1] + t * (cols - agent[1])).astype(int)
+            clear &= ~known_obstacle[r, c]
+        gains[heading] = int(clear.sum())
+    return gains
+
+
+def view_gain(observed: np.ndarray, passable: np.ndarray, agent: Cell, heading: float, **view) -> int:
+    """``view_gains`` for one heading."""
+    return view_gains(observed, passable, agent, [heading], **view)[heading]
 
 
 def best_look(observed: np.ndarray, passable: np.ndarray, agent: Cell, heading: float,
@@ -59,7 +67,7 @@ def best_look(observed: np.ndarray, passable: np.ndarray, agent: Cell, heading: 
     """The heading, other than the current one, whose look shows the most unknown cells (ties: the
     fewer turns); None when no heading shows ``min_gain`` cells."""
     current = int(round(heading / 90.0)) % 4 * 90
-    gains = {h: view_gain(observed, passable, agent, h) for h in HEADINGS if h != current}
+    gains = view_gains(observed, passable, agent, [h for h in HEADINGS if h != current])
     best = max(gains, key=lambda h: (gains[h], -quarter_turns(heading, h)))
     return best if gains[best] >= min_gain else None
 
