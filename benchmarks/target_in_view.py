@@ -31,16 +31,21 @@ from adapters.alfred.episodes import EpisodeError, read_episodes  # noqa: E402
 from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig  # noqa: E402
 
 
+def sees_target(world: AlfredNavWorld, episode, actions: list[str]) -> bool:
+    """Whether the target's type is seen at some pose while ``actions`` are played from the start."""
+    task = world.make_task(episode)
+    found = task.target_found()
+    for action in actions:
+        if task.done:
+            break
+        task.step(action)
+        found = found or task.target_found()
+    return found
+
+
 def expert_sees_target(world: AlfredNavWorld, episodes: list) -> dict[str, bool]:
-    seen = {}
-    for ep in tqdm(episodes, desc="expert paths", dynamic_ncols=True):
-        task = world.make_task(ep)
-        found = task.target_found()
-        for action in ep.expert_actions:
-            task.step(action)
-            found = found or task.target_found()
-        seen[ep.id] = found
-    return seen
+    return {ep.id: sees_target(world, ep, ep.expert_actions)
+            for ep in tqdm(episodes, desc="expert paths", dynamic_ncols=True)}
 
 
 def failures(world: AlfredNavWorld, episodes: dict, results: list[dict]) -> dict[str, int]:
@@ -50,11 +55,7 @@ def failures(world: AlfredNavWorld, episodes: dict, results: list[dict]) -> dict
     for r in results:
         if r["success"] or r["id"] not in episodes:
             continue
-        task = world.make_task(episodes[r["id"]])
-        found = task.target_found()
-        for action in r["actions"]:
-            task.step(action)
-            found = found or task.target_found()
+        found = sees_target(world, episodes[r["id"]], r["actions"])
         stopped = bool(r["actions"]) and r["actions"][-1] == "Stop"
         kinds[f"{'seen' if found else 'never seen'}, {'stopped' if stopped else 'out of steps'}"] += 1
     return dict(kinds)
