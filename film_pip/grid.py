@@ -117,3 +117,11 @@ def turns_to_face_up(heading: float) -> int:
     """The ``np.rot90`` quarter turns that bring an agent's heading (FILM degrees: 0 = +col,
     90 = +row) to face up (-row): the canvas in the agent's frame, where "left" is always the same side."""
     return (int(round(heading / 90.0)) + 1) % 4
+
+
+def line_cells(cell: Cell, rows: np.ndarray, cols: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The cells (rows, cols), shape (targets, n), that n evenly spaced samples of the line from ``cell``
+    to each (fractional) target fall in, both ends included, and the samples' fractions t (1, n)."""
+    t = np.linspace(0.0, 1.0, n)[None, :]
+    r, c = np.asarray(rows)[:, None], np.asarray(cols)[:, None]
+    return np.rint(cell[0] + (r - cell[0]) * t).astype(int), np.rint(cell[1] + (c - cell[1]) * t).astype(int), t

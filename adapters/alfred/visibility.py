@@ -10,6 +10,7 @@ import numpy as np
 
 from adapters.alfred.geometry import STEP
 from adapters.alfred.scene import LARGE, RECEPTACLES, SLAB, SMALL, SceneMap, Surfaces
+from film_pip.grid import line_cells
 from mapping.camera import camera_axes
 
 
@@ -17,10 +18,8 @@ def _lines(cell: tuple[int, int], tr: np.ndarray, tc: np.ndarray, n: int
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The cells (rows, cols) that n samples of the line from ``cell`` to each (fractional) target
     fall in, whether a sample lies between the two cells (in neither), and the samples' fractions."""
-    t = np.linspace(0.0, 1.0, n)[None, :]
+    pr, pc, t = line_cells(cell, tr, tc, n)
     r, c = tr[:, None], tc[:, None]
-    pr = np.rint(cell[0] + (r - cell[0]) * t).astype(int)
-    pc = np.rint(cell[1] + (c - cell[1]) * t).astype(int)
     between = ~(((pr == np.rint(r)) & (pc == np.rint(c))) | ((pr == cell[0]) & (pc == cell[1])))
     return pr, pc, between, t
 

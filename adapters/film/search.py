@@ -15,7 +15,7 @@ from scipy import ndimage
 
 from adapters.film.arrival import HEADINGS, quarter_turns, walk_to_nearest
 from film_pip.config import StrictModel
-from film_pip.grid import Cell
+from film_pip.grid import Cell, line_cells
 
 
 class SearchConfig(StrictModel):
@@ -48,12 +48,8 @@ def view_gains(observed: np.ndarray, passable: np.ndarray, agent: Cell, headings
     for heading in headings:
         off = np.abs((angle - heading + 180.0) % 360.0 - 180.0)
         rows, cols = np.nonzero(candidates & (off <= fov_degrees / 2.0))
-        clear = np.ones(len(rows), bool)
-        for t in np.linspace(0.0, 1.0, LINE_SAMPLES + 2)[1:-1] if len(rows) else ():
-            r = np.rint(agent[0] + t * (rows - agent[0])).astype(int)
-            c = np.rint(agent[1] + t * (cols - agent[1])).astype(int)
-            clear &= ~known_obstacle[r, c]
-        gains[heading] = int(clear.sum())
+        r, c, _ = line_cells(agent, rows, cols, LINE_SAMPLES + 2)
+        gains[heading] = int((~known_obstacle[r[:, 1:-1], c[:, 1:-1]].any(1)).sum())
     return gains
 
 
