@@ -6,9 +6,14 @@ world:
   observability: partial
   goal_sigma: 2.0
   # the goal channel marks the target object, so it grounds the instruction in one instance; where
-  # to stand is the painted path's end (measured against marking the expert's stop cell: see RESULTS)
+  # to stand is the nearest pose that reaches the instance it chose (world.arrival; measured against
+  # marking the expert's stop cell: see RESULTS)
   goal_at: object
-  eval_split: valid_seen
+  # the learning curve watches train-split floor plans kept out of training (two of each room
+  # type), so that the step count is chosen without the valid splits
+  holdout_floor_plans: [FloorPlan2, FloorPlan20, FloorPlan205, FloorPlan224, FloorPlan305, FloorPlan318,
+                        FloorPlan405, FloorPlan420]
+  eval_split: holdout
 planner:
   type: pip
   checkpoint: builtin:alfred-nav
@@ -31,12 +36,14 @@ data:
   states_per_episode: 3
 train:
   output_dir: runs/alfred-nav
-  max_steps: 2000
+  # chosen on the holdout: a 1000-step run of this recipe scored 63.3 / 65.6 / 71.1 / 66.4 % SR
+  # there at steps 250 / 500 / 750 / 1000 (benchmarks/results/train-logs/alfred-nav-holdout-curve-1000.jsonl)
+  max_steps: 750
   batch_size: 32
   learning_rate: 0.001
   warmup_steps: 100
   ema_decay: 0.995
   positive_weight: 4.0
   checkpoint_every: 100
-  eval_every: 500
-  eval_episodes: 64
+  eval_every: 250
+  eval_episodes: 128

@@ -203,3 +203,26 @@ def test_slot_keeps_the_heading_the_instruction_was_given_in():
             planner.plan(inp)
         assert backend.requests and {r.instruction_heading for r in backend.requests} == {int(first)}
         assert backend.requests[-1].heading != int(first)
+
+
+def test_a_plan_made_with_the_goal_in_sight_goes_straight_to_it_unless_told_to_walk_the_paint():
+    """A backend whose painted route wanders off the other way, while its goal channel marks the object
+    ahead: ``direct_when_found`` walks to the object at once; off, the slot first walks the route."""
+    from adapters.film.arrival import ArrivalConfig
+    from film_pip.planners.fmm import FMMPlanner
+    from film_pip.types import Plan
+
+    class WandersOff(FMMPlanner):
+        def plan(self, request):
+            r, c = request.agent
+            goal_map = np.zeros(request.shape)
+            goal_map[r, c + 6] = 1.0
+            return Plan(np.zeros(request.shape), goal_map, [(r, c - k) for k in range(4)], [])
+
+    for direct, first in ((True, {MOVE_AHEAD}), (False, {ROTATE_LEFT, ROTATE_RIGHT})):  # off: turn round
+        planner = FILMPlanner(WandersOff(), arrival=ArrivalConfig(direct_when_found=direct))
+        planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
+        inp = inputs((122, 122), 0.0, goal_cell=(122, 152))  # the object 1.5 m ahead (+col)
+        inp["sem_map_pred"] = np.zeros((1, 240, 240), np.float32)
+        inp["sem_map_pred"][0][122, 152] = 1.0
+        assert planner.plan(inp) in first

@@ -21,6 +21,7 @@ from adapters.alfred.scene import SceneMap, build_scene
 from adapters.alfred.visibility import CameraView, RayView
 from adapters.alfred.task import AlfredNavTask
 from adapters.film.conventions import ACTION_NAMES
+from adapters.film.arrival import ArrivalConfig
 from adapters.film.search import SearchConfig
 from film_pip.config import TypedConfig
 from film_pip.episode_files import evaluate_episodes
@@ -64,6 +65,8 @@ class AlfredNavWorldConfig(TypedConfig):
 
     search: SearchConfig = Field(default_factory=SearchConfig,
                                  description="the FILM slot's search for a goal object not yet seen")
+    arrival: ArrivalConfig = Field(default_factory=ArrivalConfig,
+                                   description="the FILM slot's walk to the goal object once it is seen")
 
     @model_validator(mode="after")
     def _holdout_named(self):
@@ -139,7 +142,7 @@ class AlfredNavWorld:
             if not task.done:
                 task.step("Stop")
             return task, {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
-        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, self.config.search)
+        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, self.config.search, self.config.arrival)
         categories = task.scene.object_types()
         slot.reset(self.episode_info(episode, categories))
         while not task.done:

@@ -9,6 +9,11 @@ choice is then covered at no risk to its first. The agent turns in 90 degree ste
 (45 degrees off every heading) is a coin toss for the +-45 degree rule; views closer to straight on
 are worth more.
 
+A plan made once the object is on the map is not walked at all by default
+(``ArrivalConfig.direct_when_found``): its goal channel picks the instance, and psi walks the
+shortest way to the pose. The painted route adds nothing once the object is mapped, and it wanders: walking it
+first took 1.6 times the expert's steps (median) on the valid_unseen episodes it solved.
+
 A plan that ends without the object in sight is a search: ``adapters/film/search.py``.
 """
 
@@ -17,12 +22,23 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from pydantic import Field
 from scipy import ndimage
 
+from film_pip.config import StrictModel
 from film_pip.grid import Cell, bfs_distances, canonical_path
 from film_pip.types import Plan
 
 CELL_M = 0.25
+
+
+class ArrivalConfig(StrictModel):
+    """What the FILM slot does with a plan made once the goal object is on the map (grid backends)."""
+
+    direct_when_found: bool = Field(
+        True, description="walk the shortest way to the pose that reaches the instance the plan's goal channel "
+                          "chose, without first walking the painted route (false: the route first, then the "
+                          "last leg)")
 EIGHT_CONNECTED = np.ones((3, 3), bool)
 
 

@@ -13,7 +13,7 @@ The backend is any registered planner:
   waypoint of the plan is turned into FILM's action by FILM's own turn rule. It replans when the
   route runs out, when the next cell turns out blocked, or when the goal is first seen; psi's
   routes never enter a known obstacle. Where a plan ends (``adapters/film/arrival.py``): with the
-  goal object seen, psi walks the last leg to the pose that reaches the instances the plan's goal
+  goal object seen (from the plan's start, with ``ArrivalConfig.direct_when_found``), psi walks the last leg to the pose that reaches the instances the plan's goal
   channel went for (between two, one that reaches both), faces the way it says and stops; with it
   unseen, the agent looks towards what it has not seen yet, asks for a new plan, and walks to the
   nearest frontier when that plan stays put (``adapters/film/search.py``, ``SearchConfig``).
@@ -31,7 +31,7 @@ from pydantic import BaseModel
 from adapters.film.conventions import (ROTATE_LEFT, STOP, face_heading, face_then_stop, pose_to_cell,
                                        turn_or_go)
 from adapters.film.fmm_backend import FILMFMM
-from adapters.film.arrival import stand_for, weighted_instances
+from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
 from adapters.film.search import SearchConfig, best_look, frontier_leg
 from film_pip.planners.base import Planner, build_planner
 from mapping.canvas import pool_max
@@ -82,9 +82,11 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
 class FILMPlanner:
     max_last_legs = 3  # walks from a plan's end to a standing cell of the seen goal object
 
-    def __init__(self, backend: Planner | FILMFMM, search: SearchConfig | None = None):
+    def __init__(self, backend: Planner | FILMFMM, search: SearchConfig | None = None,
+                 arrival: ArrivalConfig | None = None):
         self.backend = backend
         self.search = search or SearchConfig()
+        self.arrival = arrival or ArrivalConfig()
         self.reset()
 
     @classmethod
@@ -142,6 +144,8 @@ class FILMPlanner:
         self.found_before = found
         if stale:
             self._replan(request)
+            if found and self.arrival.direct_when_found and np.asarray(inputs.get("goal", np.zeros(1))).max() > 0.5:
+                self.route, self.route_end = [], canvas_cell  # skip the painted route: _arrive walks to the stand
         if self.route:
             return self._towards(self.route[0], cell, heading)
         return self._arrive(request, inputs, cell, heading)

@@ -49,7 +49,8 @@ class ReplicaNavWorld(AlfredNavWorld):
 
     def __init__(self, replica_config, detector, depth_source):
         super().__init__(AlfredNavWorldConfig(alfred_root=replica_config.alfred_root, observability="partial",
-                                             search=replica_config.search))
+                                             search=replica_config.search,
+                                             arrival=replica_config.arrival))
         self.replica_config = replica_config
         self.detector, self.depth_source = detector, depth_source  # built once, shared by every episode
         self.camera = FilmCamera()

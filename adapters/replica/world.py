@@ -17,6 +17,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, Field, field_validator
 
+from adapters.film.arrival import ArrivalConfig
 from adapters.film.search import SearchConfig
 from adapters.replica.pipeline import build_module
 from adapters.replica.recording import Recording, RecordingError, find_recordings
@@ -56,6 +57,8 @@ class ReplicaWorldConfig(TypedConfig):
     detector_data: DetectorDataConfig = Field(default_factory=DetectorDataConfig)
     search: SearchConfig = Field(default_factory=SearchConfig,
                                  description="the FILM slot's search for a goal object not yet seen")
+    arrival: ArrivalConfig = Field(default_factory=ArrivalConfig,
+                                   description="the FILM slot's walk to the goal object once it is seen")
 
     @field_validator("detector", mode="before")
     @classmethod
@@ -101,7 +104,7 @@ class ReplicaWorld:
 
         out = Path(output)
         detector, depth = self.modules()
-        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, self.config.search)
+        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, self.config.search, self.config.arrival)
         mapping = self.config.mapping.model_dump()
         items = list(self.recordings())[:limit]
 
