@@ -37,7 +37,7 @@ data:
 train:
   output_dir: runs/alfred-nav
   # chosen on the holdout: a 1000-step run of this recipe scored 63.3 / 65.6 / 71.1 / 66.4 % SR
-  # there at steps 250 / 500 / 750 / 1000 (benchmarks/results/train-logs/alfred-nav-holdout-curve-1000.jsonl)
+  # there at steps 250 / 500 / 750 / 1000 (benchmarks/results/train-logs/alfred-nav-holdout.jsonl)
   max_steps: 750
   batch_size: 32
   learning_rate: 0.001
