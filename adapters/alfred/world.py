@@ -142,7 +142,8 @@ class AlfredNavWorld:
             if not task.done:
                 task.step("Stop")
             return task, {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
-        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, self.config.search, self.config.arrival)
+        slot = (planner if isinstance(planner, FILMPlanner)
+                else FILMPlanner(planner, self.config.search, self.config.arrival))
         categories = task.scene.object_types()
         slot.reset(self.episode_info(episode, categories))
         while not task.done:

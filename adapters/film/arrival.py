@@ -30,6 +30,7 @@ from film_pip.grid import Cell, bfs_distances, canonical_path
 from film_pip.types import Plan
 
 CELL_M = 0.25
+EIGHT_CONNECTED = np.ones((3, 3), bool)
 
 
 class ArrivalConfig(StrictModel):
@@ -39,7 +40,6 @@ class ArrivalConfig(StrictModel):
         True, description="walk the shortest way to the pose that reaches the instance the plan's goal channel "
                           "chose, without first walking the painted route (false: the route first, then the "
                           "last leg)")
-EIGHT_CONNECTED = np.ones((3, 3), bool)
 
 
 def chosen_instance(goal: np.ndarray, plan: Plan | None, agent: Cell) -> np.ndarray:

@@ -12,8 +12,9 @@ The backend is any registered planner:
   pooled x5, the semantic channels become cells labelled with their category names, and the next
   waypoint of the plan is turned into FILM's action by FILM's own turn rule. It replans when the
   route runs out, when the next cell turns out blocked, or when the goal is first seen; psi's
-  routes never enter a known obstacle. Where a plan ends (``adapters/film/arrival.py``): with the
-  goal object seen (from the plan's start, with ``ArrivalConfig.direct_when_found``), psi walks the last leg to the pose that reaches the instances the plan's goal
+  routes never enter a known obstacle. Where a plan ends (``adapters/film/arrival.py``; with
+  ``ArrivalConfig.direct_when_found``, right where it starts once the goal object is on the map): with the
+  goal object seen, psi walks the last leg to the pose that reaches the instances the plan's goal
   channel went for (between two, one that reaches both), faces the way it says and stops; with it
   unseen, the agent looks towards what it has not seen yet, asks for a new plan, and walks to the
   nearest frontier when that plan stays put (``adapters/film/search.py``, ``SearchConfig``).
@@ -77,6 +78,12 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
     return PlanRequest(labels=labels, label_names=names, passable=passable, agent=agent, instruction=instruction,
                        observed=explored, heading=int(round(heading)) % 360,
                        instruction_heading=None if instruction_heading is None else int(round(instruction_heading)) % 360)
+
+
+def _goal_seen(inputs: dict) -> np.ndarray | None:
+    """FILM's goal map as a mask, when the goal object has been found and is on it; else None."""
+    goal = np.asarray(inputs.get("goal", np.zeros(1))) > 0.5
+    return goal if inputs.get("found_goal") and goal.any() else None
 
 
 class FILMPlanner:
@@ -144,7 +151,7 @@ class FILMPlanner:
         self.found_before = found
         if stale:
             self._replan(request)
-            if found and self.arrival.direct_when_found and np.asarray(inputs.get("goal", np.zeros(1))).max() > 0.5:
+            if self.arrival.direct_when_found and _goal_seen(inputs) is not None:
                 self.route, self.route_end = [], canvas_cell  # skip the painted route: _arrive walks to the stand
         if self.route:
             return self._towards(self.route[0], cell, heading)
@@ -163,8 +170,8 @@ class FILMPlanner:
         """At the plan's end. With the goal object in sight: walk the last leg to the pose that
         reaches the instances the plan went for, face the way it says and stop. Without it (the
         plan went where the object was believed to be): the search of ``adapters/film/search.py``."""
-        goal = np.asarray(inputs.get("goal", np.zeros(1))) > 0.5
-        if inputs.get("found_goal") and goal.any():
+        goal = _goal_seen(inputs)
+        if goal is not None:
             instances = weighted_instances(pool_max(goal), goal, self.plan_obj, request.agent, POOL)
             stand = stand_for(request.passable, request.agent, instances, heading)
             if stand is not None:

@@ -104,7 +104,8 @@ class ReplicaWorld:
 
         out = Path(output)
         detector, depth = self.modules()
-        slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, self.config.search, self.config.arrival)
+        slot = (planner if isinstance(planner, FILMPlanner)
+                else FILMPlanner(planner, self.config.search, self.config.arrival))
         mapping = self.config.mapping.model_dump()
         items = list(self.recordings())[:limit]
 
