@@ -121,6 +121,27 @@ def test_camera_view_sees_over_counters_not_through_walls():
     assert seen_wall[34, 20] and not seen_wall[40, 20]
 
 
+def test_a_counters_front_and_a_lamps_clearance_do_not_hide_what_stands_behind_them():
+    free = np.ones((48, 48), bool)
+    free[18:, :] = False  # the agent is kept off the counter, which runs from row 18 into the walls
+    place = lambda r, c, y: (-r * 0.25, y, c * 0.25)  # noqa: E731
+    positions = {("Sink", (20, 20)): place(20, 20, 0.93),  # two cells into the counter, nothing in front
+                 ("FloorLamp", (20, 35)): place(20, 35, 0.0)}  # stands on the floor, in its own clearance
+    scene = SceneMap(MapFrame(0, 0, 48), free, list(positions), {}, positions)
+    s = scene.surfaces()
+    assert s.furniture[18, 20] and s.height[18, 20] == 0.9  # the counter's front, not a wall
+    assert s.height[18, 10] == 2.5  # no object behind it: a wall
+    assert s.height[20, 35] == 0.0 and s.height[18, 35] == 0.0 and s.object_tops["FloorLamp", (20, 35)] == 1.5
+    _, objects = CameraView().look(scene, (16, 20), film_o=90.0)
+    assert ("Sink", (20, 20)) in objects
+    _, objects = CameraView().look(scene, (15, 33), film_o=90.0)
+    assert ("FloorLamp", (20, 35)) in objects
+    old = SceneMap(MapFrame(0, 0, 48), free, [("Sink", (20, 20))], {}, {("Sink", (20, 20)): positions["Sink", (20, 20)]})
+    walled = old.surfaces()
+    walled.height[18, 20] = 2.5  # the front drawn as a wall hides the sink
+    assert ("Sink", (20, 20)) not in CameraView().visible_objects(old, walled, (16, 20), 90.0)
+
+
 def test_camera_view_keeps_to_the_tilted_image():
     free = np.ones((48, 48), bool)
     seen = CameraView().visible_cells(SceneMap(MapFrame(0, 0, 48), free).surfaces(), (24, 10), film_o=0.0)

@@ -16,10 +16,14 @@ from scipy import ndimage
 from adapters.alfred.data import FloorPlan, ObjectId, Trajectory
 from adapters.alfred.episodes import expert_poses
 from adapters.alfred.geometry import STEP, MapFrame, Pose
+from film_pip.grid import line_cells
 
 WALL_HEIGHT = 2.5
 FURNITURE_HEIGHT = 0.9
 SMALL, LARGE, SLAB = 0.12, 0.3, 0.04  # the replica's objects: small cubes; receptacles: LARGE x LARGE x SLAB slabs
+# objects that stand on the floor where the plan puts them (pivot under 0.3 m), with their height: the
+# cell is floor, not furniture hiding them like a drawer's contents
+STANDS_ON_FLOOR = {"FloorLamp": 1.5, "BasketBall": 0.24}
 RECEPTACLES = {
     "ArmChair", "Bathtub", "BathtubBasin", "Bed", "Cabinet", "Cart", "CoffeeMachine", "CoffeeTable", "CounterTop",
     "Desk", "DiningTable", "Drawer", "Dresser", "Fridge", "GarbageCan", "LaundryHamper", "Microwave", "Ottoman",
@@ -58,29 +62,60 @@ class SceneMap:
     def _build_surfaces(self, depth_cells: int) -> "Surfaces":
         free = self.free
         near_free = ndimage.binary_dilation(free, np.ones((2 * depth_cells + 1,) * 2, bool)) & ~free
-        holds = np.zeros(free.shape, bool)
+        holds = np.zeros(free.shape, bool)  # cells with something standing on furniture (or in it)
+        floor = np.zeros(free.shape, bool)  # cells with only a floor-standing object (a lamp)
         top = np.full(free.shape, FURNITURE_HEIGHT)
         for (kind, cell), (_, y, _) in self.positions.items():
+            if kind in STANDS_ON_FLOOR and y < 0.3:
+                floor[cell] = True
+                continue
             holds[cell] = True
             if kind not in RECEPTACLES and 0.3 <= y <= 1.2:
                 top[cell] = min(top[cell], max(y - SMALL / 2.0 - 0.01, 0.3))
-        furniture = near_free & ndimage.binary_dilation(holds, np.ones((3, 3), bool))
-        height = np.where(near_free, np.where(furniture, top, WALL_HEIGHT), 0.0)
+        floor &= ~holds
+        ring = np.ones((3, 3), bool)
+        furniture = near_free & ~floor & (ndimage.binary_dilation(holds, ring) | _fronts(free, holds & near_free))
+        # the lamp's cell and the clearance round it that ALFRED's grid keeps the agent out of
+        floor = near_free & ~furniture & (ndimage.binary_dilation(floor, np.ones((5, 5), bool))
+                                           | _fronts(free, floor & near_free))
+        height = np.where(near_free & ~floor, np.where(furniture, top, WALL_HEIGHT), 0.0)
         tops = {}
         for (kind, cell), (_, y, _) in self.positions.items():
+            _, tall = object_size(kind)
             if kind in RECEPTACLES:  # the replica's slab on the furniture's top, or at its own height if higher
-                tops[kind, cell] = max(y, (height[cell] if furniture[cell] else 0.0) + SLAB / 2.0) + SLAB / 2.0
+                tops[kind, cell] = max(y, (height[cell] if furniture[cell] else 0.0) + tall / 2.0) + tall / 2.0
             else:
-                tops[kind, cell] = max(y, SMALL / 2.0) + SMALL / 2.0
+                tops[kind, cell] = max(y, tall / 2.0) + tall / 2.0
         return Surfaces(height, furniture, near_free, tops)
+
+
+def object_size(kind: str) -> tuple[float, float]:
+    """(width, height) in metres of the replica's primitive for an object type."""
+    if kind in RECEPTACLES:
+        return LARGE, SLAB
+    return SMALL, STANDS_ON_FLOOR.get(kind, SMALL)
+
+
+def _fronts(free: np.ndarray, holds: np.ndarray) -> np.ndarray:
+    """The non-free cells between each cell in ``holds`` and its nearest free cell: the front of
+    the counter an object stands on (ALFRED's reachable grid keeps the agent a cell or two off it)."""
+    _, (nr, nc) = ndimage.distance_transform_edt(~free, return_indices=True)
+    out = np.zeros(free.shape, bool)
+    for r, c in zip(*np.nonzero(holds)):
+        n = 2 * int(max(abs(nr[r, c] - r), abs(nc[r, c] - c))) + 2
+        pr, pc, _ = line_cells((int(nr[r, c]), int(nc[r, c])), np.array([r]), np.array([c]), n)
+        out[pr[0], pc[0]] = True
+    return out & ~free
 
 
 @dataclass
 class Surfaces:
     """The height of what stands on each cell: the floor (0) on free cells; furniture on non-free
-    cells within ``depth_cells`` of free space that hold an object or touch one, its top just under
-    the lowest small object standing on it between 0.3 and 1.2 m (what lies lower is inside a drawer
-    or cabinet), else at counter height (0.9 m); room-height walls (2.5 m) on the other non-free
+    cells within ``depth_cells`` of free space that hold an object, touch one, or lie between one
+    and the free space nearest to it (a counter's front), its top just under the lowest small
+    object standing on it between 0.3 and 1.2 m (what lies lower is inside a drawer or cabinet),
+    else at counter height (0.9 m); the floor again on a cell that holds only a floor-standing
+    object (``STANDS_ON_FLOOR``: a floor lamp) and round it; room-height walls (2.5 m) on the other non-free
     cells within ``depth_cells``. Deeper cells hold nothing: walls hide them, and behind furniture
     the replica shows bare floor there."""
 

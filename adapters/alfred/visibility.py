@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from adapters.alfred.geometry import STEP
-from adapters.alfred.scene import LARGE, RECEPTACLES, SLAB, SMALL, SceneMap, Surfaces
+from adapters.alfred.scene import SceneMap, Surfaces, object_size
 from film_pip.grid import line_cells
 from mapping.camera import camera_axes
 
@@ -125,21 +125,22 @@ class CameraView:
 
     def visible_objects(self, scene: SceneMap, surfaces: Surfaces, cell: tuple[int, int], film_o: float
                         ) -> set[ObjectKey]:
-        """The objects (type, cell) of which the camera sees the top or the foot, at the centre or a
-        corner, at their own position. One whose top lies inside what stands on its cell (a drawer's
+        """The objects (type, cell) of which the camera sees the top, the middle or the foot, at the
+        centre or a corner, at their own position. One whose top lies inside what stands on its cell (a drawer's
         contents) is never seen."""
         keys = [k for k, top in surfaces.object_tops.items() if top > surfaces.height[k[1]] + 1e-6]
         if not keys:
             return set()
         f = scene.frame
-        tr = np.array([f.r0 - scene.positions[k][0] / STEP for k in keys] * 2)
-        tc = np.array([scene.positions[k][2] / STEP - f.c0 for k in keys] * 2)
+        tr = np.array([f.r0 - scene.positions[k][0] / STEP for k in keys])
+        tc = np.array([scene.positions[k][2] / STEP - f.c0 for k in keys])
+        tr, tc = np.tile(tr, 3), np.tile(tc, 3)
         tops = np.array([surfaces.object_tops[k] for k in keys])
-        sizes = np.array([(LARGE, SLAB) if k[0] in RECEPTACLES else (SMALL, SMALL) for k in keys])
+        sizes = np.array([object_size(k[0]) for k in keys])
         feet = np.maximum(tops - sizes[:, 1], surfaces.height[tuple(np.array([k[1] for k in keys]).T)])
-        ok = self._any_corner(surfaces.height, cell, film_o, tr, tc, np.concatenate([tops, feet]),
-                              np.tile(0.9 * sizes[:, 0] / 2.0 / STEP, 2))
-        return {key for key, a, b in zip(keys, ok[:len(keys)], ok[len(keys):]) if a or b}
+        ok = self._any_corner(surfaces.height, cell, film_o, tr, tc, np.concatenate([tops, (tops + feet) / 2.0, feet]),
+                              np.tile(0.9 * sizes[:, 0] / 2.0 / STEP, 3))
+        return {key for key, hit in zip(keys, ok.reshape(3, len(keys)).any(0)) if hit}
 
     def _any_corner(self, height: np.ndarray, cell: tuple[int, int], film_o: float, tr: np.ndarray, tc: np.ndarray,
                     z: np.ndarray, half: np.ndarray) -> np.ndarray:

@@ -3,13 +3,14 @@
 - Floor: a slab with its top at Z = 0 (THOR's floor, y = 0).
 - Cells that are not free: boxes, up to ``depth_cells`` (4) from free space, as
   ``SceneMap.surfaces`` lays them out (the map level's camera view reads the same layout). A
-  non-free cell that holds an object (or touches one) is furniture, counter height or lower so
-  that the objects on it show; the others are room-height walls. Deeper cells get no box: walls
+  non-free cell that holds an object (or touches one, or lies between one and free space) is
+  furniture, counter height or lower so that the objects on it show; one that holds only a floor
+  lamp is floor; the others are room-height walls. Deeper cells get no box: walls
   hide them, and over furniture the camera sees bare floor there. ALFRED's reachable grid keeps
   the agent's radius off the furniture, so a counter's front objects often lie three or four cells
   from free space.
 - Objects: labelled, coloured cubes at their ALFRED positions and heights; receptacles (counters,
-  tables, sinks, ...) are larger than small objects.
+  tables, sinks, ...) are larger, flat slabs; floor lamps are 1.5 m poles (``object_size``).
 
 World frame (``mapping.camera``): X = THOR x, Y = THOR z, Z up. Instance ids of the segmentation:
 0 nothing, 1 floor, 2 wall, 3 furniture, 10 + k the k-th object.
@@ -23,7 +24,7 @@ import numpy as np
 import pybullet as p
 
 from adapters.alfred.geometry import STEP, MapFrame, Pose
-from adapters.alfred.scene import LARGE, RECEPTACLES, SLAB, SMALL, SceneMap
+from adapters.alfred.scene import LARGE, RECEPTACLES, SLAB, SceneMap, object_size
 from adapters.pybullet_client import PybulletClient
 from adapters.replica.palette import STUFF_COLOURS, replica_colour
 from mapping.camera import Intrinsics, camera_to_world
@@ -90,7 +91,7 @@ class ReplicaScene(PybulletClient):
         surfaces = self.scene.surfaces(depth_cells)
         furniture, top = surfaces.furniture, surfaces.height
         objects = sorted(self.scene.positions.items())
-        for r, c in zip(*np.nonzero(surfaces.near_free)):
+        for r, c in zip(*np.nonzero(surfaces.near_free & (top > 0))):  # a lamp's cell is floor
             height = float(top[r, c])
             x, y = self._cell_xy(r, c)
             # inset the faces that look onto free space (rows grow with -X, columns with +Y)
@@ -108,7 +109,8 @@ class ReplicaScene(PybulletClient):
                 zc = max(y, surface + SLAB / 2.0)
                 self.boxes.append(Box((x, z, zc), (LARGE / 2.0, LARGE / 2.0, SLAB / 2.0), inst))
             else:
-                self.boxes.append(Box((x, z, max(y, SMALL / 2.0)), (SMALL / 2.0,) * 3, inst))
+                width, tall = object_size(kind)
+                self.boxes.append(Box((x, z, max(y, tall / 2.0)), (width / 2.0, width / 2.0, tall / 2.0), inst))
 
     def _build(self) -> None:
         cid = self.client
