@@ -226,3 +226,19 @@ def test_a_plan_made_with_the_goal_in_sight_goes_straight_to_it_unless_told_to_w
         inp["sem_map_pred"] = np.zeros((1, 240, 240), np.float32)
         inp["sem_map_pred"][0][122, 152] = 1.0
         assert planner.plan(inp) in first
+
+
+def test_grid_backend_remembers_a_failed_move_as_an_obstacle():
+    """FILM's collision map for the grid backends: a MoveAhead that left the agent where it was
+    blocks the cell ahead, so the next step goes round it instead of pushing into it again."""
+    from film_pip.planners.fmm import FMMPlanner
+
+    planner = FILMPlanner(FMMPlanner())
+    planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
+    inp = inputs((122, 122), 0.0, goal_cell=(122, 172))  # the sink 2.5 m ahead, on an empty map
+    inp["sem_map_pred"] = inp["goal"][None].copy()
+    assert planner.plan(inp) == MOVE_AHEAD
+    assert planner.plan(inp) != MOVE_AHEAD  # same pose: the move failed into something unmapped
+    assert planner.blocked[24, 25] and planner.blocked.sum() == 1
+    planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
+    assert planner.blocked is None

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from adapters.film.conventions import (ROTATE_LEFT, STOP, face_heading, face_then_stop, pose_to_cell,
+from adapters.film.conventions import (MOVE_AHEAD, ROTATE_LEFT, STOP, face_heading, face_then_stop, pose_to_cell,
                                        turn_or_go)
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
@@ -53,10 +53,14 @@ def instruction_of(episode_info: dict) -> str:
 
 
 def canvas_request(inputs: dict, categories: list[str], instruction: str,
-                   visited: np.ndarray | None = None, instruction_heading: float | None = None) -> PlanRequest:
-    """FILM's planner_inputs as a 48 x 48 PlanRequest (labels, passable, agent, observed)."""
+                   visited: np.ndarray | None = None, instruction_heading: float | None = None,
+                   blocked: np.ndarray | None = None) -> PlanRequest:
+    """FILM's planner_inputs as a 48 x 48 PlanRequest (labels, passable, agent, observed);
+    ``blocked`` cells (where a move failed) are obstacles whatever the map says."""
     (row, col), heading = pose_to_cell(inputs["pose_pred"])
     obstacle = pool_max(np.asarray(inputs["map_pred"], np.float32)) >= 0.5
+    if blocked is not None:
+        obstacle |= blocked
     explored = pool_max(np.asarray(inputs.get("exp_pred", np.ones_like(inputs["map_pred"])), np.float32)) >= 0.5
     if visited is not None:
         obstacle &= ~visited  # a cell the agent stood on is free, whatever the map says
@@ -109,6 +113,8 @@ class FILMPlanner:
         self.plan_obj: Plan | None = None
         self.route_end: tuple[int, int] | None = None  # where the current route was meant to end
         self.visited: np.ndarray | None = None
+        self.blocked: np.ndarray | None = None  # canvas cells a MoveAhead failed into: FILM's collision map
+        self.last_move: tuple[tuple[int, int], int] | None = None  # (FILM cell, action) of the last step
         self.instruction_heading: float | None = None  # the heading at the episode's first step
         self.found_before = False
         self.look_turns = 0  # quarter turns looking for the goal object where the plan ended
@@ -130,6 +136,7 @@ class FILMPlanner:
             action, _ = self.backend.act(planner_inputs, cell, heading)
         else:
             action = self._grid_step(planner_inputs, cell, heading)
+        self.last_move = (cell, int(action))
         self.stats["planning_seconds"] += time.perf_counter() - started
         return action
 
@@ -138,9 +145,15 @@ class FILMPlanner:
         canvas_cell = (cell[0] // POOL, cell[1] // POOL)
         shape = tuple(s // POOL for s in np.asarray(inputs["map_pred"]).shape)
         if self.visited is None or self.visited.shape != shape:
-            self.visited = np.zeros(shape, bool)
+            self.visited, self.blocked = np.zeros(shape, bool), np.zeros(shape, bool)
         self.visited[canvas_cell] = True
-        request = canvas_request(inputs, self.categories, self.instruction, self.visited, self.instruction_heading)
+        if self.last_move == (cell, MOVE_AHEAD):  # the move failed into something the map has not seen
+            o = np.radians(heading)
+            ahead = (canvas_cell[0] + int(round(np.sin(o))), canvas_cell[1] + int(round(np.cos(o))))
+            if 0 <= ahead[0] < shape[0] and 0 <= ahead[1] < shape[1] and not self.visited[ahead]:
+                self.blocked[ahead] = True
+        request = canvas_request(inputs, self.categories, self.instruction, self.visited, self.instruction_heading,
+                                 self.blocked)
         while self.route and self.route[0] == canvas_cell:
             self.route.pop(0)
         found = bool(inputs.get("found_goal"))
