@@ -136,7 +136,8 @@ def test_a_counters_front_and_a_lamps_clearance_do_not_hide_what_stands_behind_t
     assert ("Sink", (20, 20)) in objects
     _, objects = CameraView().look(scene, (15, 33), film_o=90.0)
     assert ("FloorLamp", (20, 35)) in objects
-    old = SceneMap(MapFrame(0, 0, 48), free, [("Sink", (20, 20))], {}, {("Sink", (20, 20)): positions["Sink", (20, 20)]})
+    sink = {("Sink", (20, 20)): positions["Sink", (20, 20)]}
+    old = SceneMap(MapFrame(0, 0, 48), free, list(sink), {}, sink)
     walled = old.surfaces()
     walled.height[18, 20] = 2.5  # the front drawn as a wall hides the sink
     assert ("Sink", (20, 20)) not in CameraView().visible_objects(old, walled, (16, 20), 90.0)

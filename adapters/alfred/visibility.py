@@ -126,15 +126,14 @@ class CameraView:
     def visible_objects(self, scene: SceneMap, surfaces: Surfaces, cell: tuple[int, int], film_o: float
                         ) -> set[ObjectKey]:
         """The objects (type, cell) of which the camera sees the top, the middle or the foot, at the
-        centre or a corner, at their own position. One whose top lies inside what stands on its cell (a drawer's
-        contents) is never seen."""
+        centre or a corner, at their own position. One whose top lies inside what stands on its cell
+        (a drawer's contents) is never seen."""
         keys = [k for k, top in surfaces.object_tops.items() if top > surfaces.height[k[1]] + 1e-6]
         if not keys:
             return set()
         f = scene.frame
-        tr = np.array([f.r0 - scene.positions[k][0] / STEP for k in keys])
-        tc = np.array([scene.positions[k][2] / STEP - f.c0 for k in keys])
-        tr, tc = np.tile(tr, 3), np.tile(tc, 3)
+        tr = np.tile([f.r0 - scene.positions[k][0] / STEP for k in keys], 3)  # top, middle, foot
+        tc = np.tile([scene.positions[k][2] / STEP - f.c0 for k in keys], 3)
         tops = np.array([surfaces.object_tops[k] for k in keys])
         sizes = np.array([object_size(k[0]) for k in keys])
         feet = np.maximum(tops - sizes[:, 1], surfaces.height[tuple(np.array([k[1] for k in keys]).T)])
