@@ -73,11 +73,12 @@ class SceneMap:
             if kind not in RECEPTACLES and 0.3 <= y <= 1.2:
                 top[cell] = min(top[cell], max(y - SMALL / 2.0 - 0.01, 0.3))
         floor &= ~holds
-        ring = np.ones((3, 3), bool)
-        furniture = near_free & ~floor & (ndimage.binary_dilation(holds, ring) | _fronts(free, holds & near_free))
+        _, nearest_free = ndimage.distance_transform_edt(~free, return_indices=True)
+        furniture = near_free & ~floor & (ndimage.binary_dilation(holds, np.ones((3, 3), bool))
+                                          | _fronts(nearest_free, holds & near_free))
         # the lamp's cell and the clearance round it that ALFRED's grid keeps the agent out of
         floor = near_free & ~furniture & (ndimage.binary_dilation(floor, np.ones((5, 5), bool))
-                                           | _fronts(free, floor & near_free))
+                                           | _fronts(nearest_free, floor & near_free))
         height = np.where(near_free & ~floor, np.where(furniture, top, WALL_HEIGHT), 0.0)
         tops = {}
         for (kind, cell), (_, y, _) in self.positions.items():
@@ -96,16 +97,17 @@ def object_size(kind: str) -> tuple[float, float]:
     return SMALL, STANDS_ON_FLOOR.get(kind, SMALL)
 
 
-def _fronts(free: np.ndarray, holds: np.ndarray) -> np.ndarray:
-    """The non-free cells between each cell in ``holds`` and its nearest free cell: the front of
-    the counter an object stands on (ALFRED's reachable grid keeps the agent a cell or two off it)."""
-    _, (nr, nc) = ndimage.distance_transform_edt(~free, return_indices=True)
-    out = np.zeros(free.shape, bool)
-    for r, c in zip(*np.nonzero(holds)):
+def _fronts(nearest_free: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """The cells on the line from each of ``cells`` to its nearest free cell (``nearest_free``: its
+    (row, col), as ``distance_transform_edt`` returns them): the front of the counter an object stands
+    on (ALFRED's reachable grid keeps the agent a cell or two off it)."""
+    nr, nc = nearest_free
+    out = np.zeros(cells.shape, bool)
+    for r, c in zip(*np.nonzero(cells)):
         n = 2 * int(max(abs(nr[r, c] - r), abs(nc[r, c] - c))) + 2
         pr, pc, _ = line_cells((int(nr[r, c]), int(nc[r, c])), np.array([r]), np.array([c]), n)
         out[pr[0], pc[0]] = True
-    return out & ~free
+    return out
 
 
 @dataclass

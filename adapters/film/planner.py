@@ -34,6 +34,7 @@ from adapters.film.conventions import (MOVE_AHEAD, ROTATE_LEFT, STOP, face_headi
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
 from adapters.film.search import SearchConfig, best_look, frontier_leg
+from film_pip.grid import in_grid
 from film_pip.planners.base import Planner, build_planner
 from mapping.canvas import pool_max
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
@@ -150,7 +151,7 @@ class FILMPlanner:
         if self.last_move == (cell, MOVE_AHEAD):  # the move failed into something the map has not seen
             o = np.radians(heading)
             ahead = (canvas_cell[0] + int(round(np.sin(o))), canvas_cell[1] + int(round(np.cos(o))))
-            if 0 <= ahead[0] < shape[0] and 0 <= ahead[1] < shape[1] and not self.visited[ahead]:
+            if in_grid(ahead, shape) and not self.visited[ahead]:
                 self.blocked[ahead] = True
         request = canvas_request(inputs, self.categories, self.instruction, self.visited, self.instruction_heading,
                                  self.blocked)
