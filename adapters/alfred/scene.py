@@ -82,11 +82,8 @@ class SceneMap:
         height = np.where(near_free & ~floor, np.where(furniture, top, WALL_HEIGHT), 0.0)
         tops = {}
         for (kind, cell), (_, y, _) in self.positions.items():
-            _, tall = object_size(kind)
-            if kind in RECEPTACLES:  # the replica's slab on the furniture's top, or at its own height if higher
-                tops[kind, cell] = max(y, (height[cell] if furniture[cell] else 0.0) + tall / 2.0) + tall / 2.0
-            else:
-                tops[kind, cell] = max(y, tall / 2.0) + tall / 2.0
+            centre = object_centre(kind, y, height[cell] if furniture[cell] else 0.0)
+            tops[kind, cell] = centre + object_size(kind)[1] / 2.0
         return Surfaces(height, furniture, near_free, tops)
 
 
@@ -95,6 +92,14 @@ def object_size(kind: str) -> tuple[float, float]:
     if kind in RECEPTACLES:
         return LARGE, SLAB
     return SMALL, STANDS_ON_FLOOR.get(kind, SMALL)
+
+
+def object_centre(kind: str, y: float, surface: float) -> float:
+    """The height (m) of the centre of the replica's primitive for an object at ALFRED height ``y``:
+    a receptacle's slab lies on the ``surface`` under it (or at its own height, if higher), the
+    others keep their height, above the floor."""
+    _, tall = object_size(kind)
+    return max(y, (surface if kind in RECEPTACLES else 0.0) + tall / 2.0)
 
 
 def _fronts(nearest_free: np.ndarray, cells: np.ndarray) -> np.ndarray:

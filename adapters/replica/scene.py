@@ -24,7 +24,7 @@ import numpy as np
 import pybullet as p
 
 from adapters.alfred.geometry import STEP, MapFrame, Pose
-from adapters.alfred.scene import LARGE, RECEPTACLES, SLAB, SceneMap, object_size
+from adapters.alfred.scene import SceneMap, object_centre, object_size
 from adapters.pybullet_client import PybulletClient
 from adapters.replica.palette import STUFF_COLOURS, replica_colour
 from mapping.camera import Intrinsics, camera_to_world
@@ -104,13 +104,9 @@ class ReplicaScene(PybulletClient):
             inst = FIRST_OBJECT + k
             self.instance_labels[inst] = kind
             self.object_keys[inst] = (kind, cell)
-            if kind in RECEPTACLES:  # a slab on the furniture's top (or at its own height, if higher)
-                surface = float(top[cell]) if furniture[cell] else 0.0
-                zc = max(y, surface + SLAB / 2.0)
-                self.boxes.append(Box((x, z, zc), (LARGE / 2.0, LARGE / 2.0, SLAB / 2.0), inst))
-            else:
-                width, tall = object_size(kind)
-                self.boxes.append(Box((x, z, max(y, tall / 2.0)), (width / 2.0, width / 2.0, tall / 2.0), inst))
+            width, tall = object_size(kind)
+            zc = object_centre(kind, y, float(top[cell]) if furniture[cell] else 0.0)
+            self.boxes.append(Box((x, z, zc), (width / 2.0, width / 2.0, tall / 2.0), inst))
 
     def _build(self) -> None:
         cid = self.client
