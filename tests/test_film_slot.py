@@ -242,3 +242,52 @@ def test_grid_backend_remembers_a_failed_move_as_an_obstacle():
     assert planner.blocked[24, 25] and planner.blocked.sum() == 1
     planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
     assert planner.blocked is None
+
+
+def test_look_before_stop_turns_to_unseen_space_then_plans_again():
+    """``look_before_stop``: at the seen goal object, the agent first looks towards unknown space
+    (behind it here), plans again from what that showed, and only then turns back and stops; off,
+    it stops at once."""
+    from adapters.film.arrival import ArrivalConfig
+    from film_pip.planners.fmm import FMMPlanner
+
+    class Counted(FMMPlanner):
+        def plan(self, request):
+            self.calls += 1
+            return super().plan(request)
+
+    for look, expected_turns in ((0, 0), (6, 2)):
+        backend = Counted()
+        backend.calls = 0
+        planner = FILMPlanner(backend, arrival=ArrivalConfig(look_before_stop=look))
+        planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
+        inp = inputs((122, 122), 0.0, goal_cell=(122, 137))  # the sink 0.75 m ahead (+col)
+        inp["sem_map_pred"] = inp["goal"][None].copy()
+        inp["exp_pred"][:, :90] = 0.0  # unknown behind the agent (-col, FILM o = 180)
+        actions = []
+        while STOP not in actions and len(actions) < 12:
+            actions.append(planner.plan(inp))
+            turn = {ROTATE_LEFT: 90.0, ROTATE_RIGHT: -90.0}.get(actions[-1], 0.0)
+            inp["pose_pred"][2] = (inp["pose_pred"][2] + turn) % 360.0
+            if inp["pose_pred"][2] == 180.0:
+                inp["exp_pred"][:, :90] = 1.0  # the look showed what was behind: nothing new
+            assert actions[-1] != MOVE_AHEAD
+        assert actions[-1] == STOP and inp["pose_pred"][2] == 0.0  # facing the sink again
+        turns = actions[:expected_turns]
+        assert len(set(turns)) <= 1 and all(a in (ROTATE_LEFT, ROTATE_RIGHT) for a in turns)
+        assert backend.calls == (1 if look == 0 else 2)
+        assert len(actions) == (1 if look == 0 else 5)  # two turns out, two back, stop
+
+
+def test_last_legs_are_bounded_by_the_arrival_config():
+    """With the sink out of reach ahead, the slot walks a last leg towards it; with no last legs
+    allowed (``max_last_legs=0``) it stops where it stands."""
+    from adapters.film.arrival import ArrivalConfig
+    from film_pip.planners.fmm import FMMPlanner
+
+    for legs, first in ((8, MOVE_AHEAD), (0, STOP)):
+        planner = FILMPlanner(FMMPlanner(), arrival=ArrivalConfig(max_last_legs=legs))
+        planner.reset({"instruction": "go to the sink", "categories": ["Sink"], "goal_type": "Sink"})
+        inp = inputs((122, 122), 0.0, goal_cell=(122, 172))  # 2.5 m ahead, beyond the 1.25 m reach
+        inp["sem_map_pred"] = inp["goal"][None].copy()
+        assert planner.plan(inp) == first

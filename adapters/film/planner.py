@@ -92,8 +92,6 @@ def _goal_seen(inputs: dict) -> np.ndarray | None:
 
 
 class FILMPlanner:
-    max_last_legs = 3  # walks from a plan's end to a standing cell of the seen goal object
-
     def __init__(self, backend: Planner | FILMFMM, search: SearchConfig | None = None,
                  arrival: ArrivalConfig | None = None):
         self.backend = backend
@@ -121,6 +119,8 @@ class FILMPlanner:
         self.look_turns = 0  # quarter turns looking for the goal object where the plan ended
         self.look_arounds = 0
         self.last_legs = 0
+        self.stop_looks = 0  # quarter turns looking around before a stop (ArrivalConfig.look_before_stop)
+        self.looked_since_plan = False
         self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
         if isinstance(self.backend, FILMFMM):
             self.backend.reset()
@@ -186,13 +186,16 @@ class FILMPlanner:
         plan went where the object was believed to be): the search of ``adapters/film/search.py``."""
         goal = _goal_seen(inputs)
         if goal is not None:
+            turn = self._stop_look(request, heading)
+            if turn is not None:
+                return turn
             instances = weighted_instances(pool_max(goal), goal, self.plan_obj, request.agent, POOL)
             stand = stand_for(request.passable, request.agent, instances, heading)
             if stand is not None:
                 leg, facing = stand
                 if not leg:
                     return face_heading(heading, facing)
-                if self.last_legs < self.max_last_legs:
+                if self.last_legs < self.arrival.max_last_legs:
                     self.last_legs += 1
                     self.route, self.route_end = leg, leg[-1]
                     return self._towards(self.route[0], cell, heading)
@@ -217,6 +220,23 @@ class FILMPlanner:
                 self.route, self.route_end = leg, leg[-1]
                 return self._towards(self.route[0], cell, heading)
         return STOP
+
+    def _stop_look(self, request: PlanRequest, heading: float) -> int | None:
+        """A quarter turn before stopping, towards the heading that would show the most unknown space
+        (``ArrivalConfig.look_before_stop``); once those turns are over, a new plan from what they showed,
+        so that its goal channel chooses among every instance now on the map. None: go on to the stop."""
+        least = self.arrival.look_before_stop
+        if least and request.observed is not None and self.stop_looks < self.arrival.max_stop_looks:
+            target = best_look(request.observed, request.passable, request.agent, heading, least)
+            if target is not None:
+                self.stop_looks += 1
+                self.looked_since_plan = True
+                return face_heading(heading, target)
+        if self.looked_since_plan:
+            self.looked_since_plan = False
+            self._replan(request)
+            self.route, self.route_end = [], request.agent
+        return None
 
     def _look_turn(self, request: PlanRequest, heading: float) -> int | None:
         """A quarter turn of the look-around, or None when it is over: every turn left, or (with
