@@ -222,7 +222,8 @@ class FILMPlanner:
         return STOP
 
     def _stop_look(self, request: PlanRequest, heading: float) -> int | None:
-        """A quarter turn before stopping, towards the heading that would show the most unknown space
+        """With the goal object seen, a quarter turn before the last leg or the stop, towards the heading
+        that would show the most unknown space
         (``ArrivalConfig.look_before_stop``); once those turns are over, a new plan from what they showed,
         so that its goal channel chooses among every instance now on the map. None: go on to the stop."""
         least = self.arrival.look_before_stop
