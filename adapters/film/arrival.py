@@ -45,9 +45,9 @@ class ArrivalConfig(StrictModel):
                              "short by an obstacle the map had not shown counts as one")
     look_before_stop: int = Field(
         0, ge=0, description="at a plan's end with the goal object seen, before the last leg or the stop, turn "
-                             "towards a heading whose view would still show at least this many unknown 25 cm cells (search.view_gains), then plan "
-                             "again, so that an instance of the category the camera has not yet shown can win "
-                             "(0: off)")
+                             "towards a heading whose view would still show at least this many unknown 25 cm "
+                             "cells (search.view_gains), then plan again, so that an instance of the category "
+                             "the camera has not yet shown can win (0: off)")
     max_stop_looks: int = Field(3, ge=0, description="quarter turns of those looks per episode")
 
 
