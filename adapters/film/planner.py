@@ -91,6 +91,13 @@ def _goal_seen(inputs: dict) -> np.ndarray | None:
     return goal if inputs.get("found_goal") and goal.any() else None
 
 
+def _turn_to_look(request: PlanRequest, heading: float, min_gain: int) -> int | None:
+    """FILM's turn towards the heading whose view would show the most unknown cells (at least
+    ``min_gain``; ``search.best_look``), or None when no heading would."""
+    target = best_look(request.observed, request.passable, request.agent, heading, min_gain)
+    return None if target is None else face_heading(heading, target)
+
+
 class FILMPlanner:
     def __init__(self, backend: Planner | FILMFMM, search: SearchConfig | None = None,
                  arrival: ArrivalConfig | None = None):
@@ -223,16 +230,16 @@ class FILMPlanner:
 
     def _stop_look(self, request: PlanRequest, heading: float) -> int | None:
         """With the goal object seen, a quarter turn before the last leg or the stop, towards the heading
-        that would show the most unknown space
-        (``ArrivalConfig.look_before_stop``); once those turns are over, a new plan from what they showed,
-        so that its goal channel chooses among every instance now on the map. None: go on to the stop."""
+        that would show the most unknown space (``ArrivalConfig.look_before_stop``); once those turns are
+        over, a new plan from what they showed, so that its goal channel chooses among every instance now
+        on the map. None: go on to the stop."""
         least = self.arrival.look_before_stop
         if least and request.observed is not None and self.stop_looks < self.arrival.max_stop_looks:
-            target = best_look(request.observed, request.passable, request.agent, heading, least)
-            if target is not None:
+            turn = _turn_to_look(request, heading, least)
+            if turn is not None:
                 self.stop_looks += 1
                 self.looked_since_plan = True
-                return face_heading(heading, target)
+                return turn
         if self.looked_since_plan:
             self.looked_since_plan = False
             self._replan(request)
@@ -244,8 +251,7 @@ class FILMPlanner:
         ``look_min_gain``) a turn towards the heading that still shows the most unknown space."""
         if not self.search.look_min_gain or request.observed is None:
             return ROTATE_LEFT
-        target = best_look(request.observed, request.passable, request.agent, heading, self.search.look_min_gain)
-        return None if target is None else face_heading(heading, target)
+        return _turn_to_look(request, heading, self.search.look_min_gain)
 
     def _replan_and_go(self, request: PlanRequest, cell: tuple[int, int], heading: float) -> int | None:
         """A new plan from here and the first action along it; None when it does not move."""
