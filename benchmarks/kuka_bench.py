@@ -2,12 +2,14 @@
 
     python benchmarks/kuka_bench.py table3 --n 100               # every row, every column
     python benchmarks/kuka_bench.py table3 --n 100 --rows expert  # one row
+    python benchmarks/kuka_bench.py table3 --n 100 --seed 600 --rows 'PIP w/ SI'  # a second seed
     python benchmarks/kuka_bench.py gif --config configs/kuka-stack-onehot.yaml  # docs/kuka-multi-stack.gif
 
 Columns: single stack, single rearrange, multi stack, multi rearrange (DESIGN.md 6.2). Episodes
 are written once per column and seed (``benchmarks/episodes/kuka-*.jsonl``); the CI row uses the
 held-out paraphrases of the same episodes. Each cell's results are appended per episode (a killed
-run resumes) and the figures go to ``benchmarks/results/table3-kuka.json``.
+run resumes) and the figures go to ``benchmarks/results/table3-kuka.json``; another seed than the
+default goes to its own ``table3-kuka-seed<S>.json``, which RESULTS shows as a second table.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from film_pip.config import load_config  # noqa: E402
 from film_pip.planners import build_planner  # noqa: E402
 
 EPISODES = ROOT / "benchmarks" / "episodes"
+DEFAULT_SEED = 500
 COLUMNS = [("single", "stack"), ("single", "rearrange"), ("multi", "stack"), ("multi", "rearrange")]
 ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
     "BC w/ one-hot": ("configs/kuka-bc.yaml", [], "simple"),
@@ -55,7 +58,8 @@ def episode_file(task: str, mode: str, instructions: str, n: int, seed: int) -> 
 
 
 def table3(args) -> None:
-    name = RESULTS / "table3-kuka.json"
+    suffix = "" if args.seed == DEFAULT_SEED else f"-seed{args.seed}"
+    name = RESULTS / f"table3-kuka{suffix}.json"
     data = json.loads(name.read_text()) if name.is_file() else {}
     cells = data.get("cells", {})
     for row, (config_t, overrides, instructions) in ROWS.items():
@@ -73,7 +77,7 @@ def table3(args) -> None:
                 print(f"skipping {row}: {err}")
                 break
             eps = episode_file(task, mode, instructions, args.n, args.seed)
-            tag = f"kuka-{mode}-{task}-n{args.n}-" + row.lower().replace(" w/ ", "-").replace(" ", "")
+            tag = f"kuka-{mode}-{task}-n{args.n}{suffix}-" + row.lower().replace(" w/ ", "-").replace(" ", "")
             out = RESULTS / "runs" / f"{tag}.jsonl"
             if args.fresh:
                 for suffix in (".jsonl", ".metrics.jsonl", ".summary.json"):
@@ -113,13 +117,13 @@ def main() -> None:
     sub = parser.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("table3")
     s.add_argument("--n", type=int, default=100, help="episodes per cell")
-    s.add_argument("--seed", type=int, default=500)
+    s.add_argument("--seed", type=int, default=DEFAULT_SEED)
     s.add_argument("--rows", nargs="*", default=None)
     s.add_argument("--fresh", action="store_true", help="discard a cell's earlier results instead of resuming")
     s.add_argument("--si-checkpoint", default=None,
                    help="a run's checkpoint for the SI and CI rows instead of builtin:kuka-si (not shipped)")
     s = sub.add_parser("gif")
-    s.add_argument("--seed", type=int, default=500)
+    s.add_argument("--seed", type=int, default=DEFAULT_SEED)
     s.add_argument("--index", type=int, default=0, help="which episode of the multi-stack file")
     s.add_argument("--config", default="configs/kuka-stack.yaml")
     args = parser.parse_args()

@@ -142,6 +142,16 @@ def kuka_table() -> list[str]:
     out += ["", "<details><summary>per-cell commands</summary>", ""]
     out += [f"- {row}, {c}: `{r['command']}`" for row, cells in t3["cells"].items() for c, r in cells.items()]
     out += ["", "</details>", ""]
+    for path in sorted(RESULTS.glob("table3-kuka-seed*.json")):
+        other = json.loads(path.read_text())
+        out += [f"### The same cells on another seed ({other['episodes_per_cell']} episodes per cell, seed "
+                f"{other['seed']})", "",
+                "Commands: " + ", ".join(f"`{c}`" for c in other["commands"]) +
+                f" · machine: {other['machine']} · {other['date']}", "",
+                "| row | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
+        out += [f"| {row} | " + " | ".join(_fmt(cells.get(c, {}).get("satisfied_pct")) for c in columns) + " |"
+                for row, cells in other["cells"].items()]
+        out.append("")
     if probe := _load("kuka-text-probe"):
         out += ["### What the text encoder offers the CI row", "",
                 f"Command: `{probe['command']}` · machine: {probe['machine']} · encoder: {probe['encoder']}. "
