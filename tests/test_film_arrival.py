@@ -66,6 +66,23 @@ def test_a_stop_between_two_likely_instances_reaches_both():
     assert len(alone) < len(both)  # hedging costs steps, so it is not done for one instance
 
 
+def reaches(end, facing, centre, radius_m):
+    angle = np.degrees(np.arctan2(centre[0] - end[0], centre[1] - end[1]))
+    return (np.hypot(end[0] - centre[0], end[1] - centre[1]) * 0.25 <= radius_m + 1e-9
+            and abs((angle - facing + 180) % 360 - 180) <= 45 + 1e-9)
+
+
+def test_hedge_reach_covers_a_second_instance_out_to_the_success_radius():
+    passable = np.ones((20, 20), bool)
+    a, b = one_hot((20, 20), (4, 4)), one_hot((20, 20), (4, 11))  # 1.75 m apart: no stop within 1.25 m of both
+    passable[a | b] = False
+    instances, agent = [single(a), single(b, 0.6)], (14, 4)
+    leg, facing = stand_for(passable, agent, instances, heading=270.0)
+    assert reaches(leg[-1], facing, (4, 4), 1.25) and not reaches(leg[-1], facing, (4, 11), 1.5)
+    leg, facing = stand_for(passable, agent, instances, heading=270.0, hedge_reach_m=1.5)
+    assert reaches(leg[-1], facing, (4, 4), 1.25) and reaches(leg[-1], facing, (4, 11), 1.5)
+
+
 def test_weighted_instances_put_the_chosen_one_first_and_keep_those_with_goal_weight():
     goal = one_hot((12, 12), (1, 1), (1, 5), (10, 10))
     goal_map = np.zeros((12, 12), np.float32)

@@ -4,8 +4,9 @@ Last leg. A painted plan ends near where the model thinks the agent should stand
 the map, psi takes the instance the plan went for (the one nearest the goal channel's peak) and walks,
 on cells not known to be obstacles, to the nearest pose whose stop reaches it: within ``reach_m``,
 facing it. Where the channel also puts weight on other instances, it prefers a pose that reaches
-them as well (between two instances a metre apart, one that reaches both): the model's second
-choice is then covered at no risk to its first. The agent turns in 90 degree steps, so an object on the diagonal
+them as well (between two instances a metre apart, one that reaches both; ``hedge_reach_m`` lets
+those count out to the success radius): the model's second choice is then covered at no risk to its
+first. The agent turns in 90 degree steps, so an object on the diagonal
 (45 degrees off every heading) is a coin toss for the +-45 degree rule; views closer to straight on
 are worth more.
 
@@ -49,6 +50,12 @@ class ArrivalConfig(StrictModel):
                              "cells (search.view_gains), then plan again, so that an instance of the category "
                              "the camera has not yet shown can win (0: off)")
     max_stop_looks: int = Field(3, ge=0, description="quarter turns of those looks per episode")
+    reach_m: float = Field(1.25, gt=0, description="the last leg ends within this distance of the instance the "
+                                                    "plan chose, facing it (the success radius, 1.5 m, less a margin)")
+    hedge_reach_m: float | None = Field(
+        None, gt=0, description="the distance within which a stop counts as also reaching the plan's other "
+                                "likely instances (null: reach_m); those are reached besides the chosen one, "
+                                "never instead, so up to the success radius costs it nothing")
 
 
 def chosen_instance(goal: np.ndarray, plan: Plan | None, agent: Cell) -> np.ndarray:
@@ -125,15 +132,17 @@ VIEW_QUALITY = ((30.0, 1.0), (40.0, 0.9), (45.0, 0.5))  # off-axis limit, worth 
 MUST_REACH = 10.0  # more than all the other instances' worth: they are reached besides the first, never instead
 
 
-def view_scores(instances: list[Instance], shape: tuple[int, int], reach_m: float) -> np.ndarray:
+def view_scores(instances: list[Instance], shape: tuple[int, int], reach_m: float,
+                hedge_reach_m: float | None = None) -> np.ndarray:
     """(4, H, W): for each heading and standing cell, the weight of the instances that a stop there
-    would count as reaching (within ``reach_m``, within 45 degrees of the heading), with views
-    closer to straight on worth more. A pose that does not reach the first instance (the one the
-    plan went for) scores below every pose that does."""
+    would count as reaching (within ``reach_m`` of the first, ``hedge_reach_m`` of the others,
+    within 45 degrees of the heading), with views closer to straight on worth more. A pose that
+    does not reach the first instance (the one the plan went for) scores below every pose that does."""
     rr, cc = np.indices(shape)
     scores = np.zeros((len(HEADINGS),) + tuple(shape))
     for i, inst in enumerate(instances):
-        near = (np.hypot(rr - inst.centre[0], cc - inst.centre[1]) * CELL_M <= reach_m) & ~inst.mask
+        radius = reach_m if i == 0 or hedge_reach_m is None else hedge_reach_m
+        near = (np.hypot(rr - inst.centre[0], cc - inst.centre[1]) * CELL_M <= radius) & ~inst.mask
         angle = np.degrees(np.arctan2(inst.centre[0] - rr, inst.centre[1] - cc))
         for k, heading in enumerate(HEADINGS):
             off = np.abs((angle - heading + 180.0) % 360.0 - 180.0)
@@ -153,7 +162,7 @@ def quarter_turns(heading: float, target: int) -> int:
 
 
 def stand_for(passable: np.ndarray, agent: Cell, instances: list[Instance], heading: float,
-              reach_m: float = 1.25) -> tuple[list[Cell], int] | None:
+              reach_m: float = 1.25, hedge_reach_m: float | None = None) -> tuple[list[Cell], int] | None:
     """Where to stop and which way to face: of the reachable poses that reach the first of
     ``instances``, the one that also reaches the most weight of the others (between two likely
     instances, one that reaches both); the nearest such pose, with the fewest turns. Returns the
@@ -162,7 +171,7 @@ def stand_for(passable: np.ndarray, agent: Cell, instances: list[Instance], head
     grid = passable.copy()
     grid[agent] = True
     dist = bfs_distances(grid, agent)
-    scores = view_scores(instances, passable.shape, reach_m)
+    scores = view_scores(instances, passable.shape, reach_m, hedge_reach_m)
     scores[:, dist < 0] = 0.0
     best = float(scores.max())
     if best <= 0.0:

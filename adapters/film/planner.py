@@ -197,7 +197,8 @@ class FILMPlanner:
             if turn is not None:
                 return turn
             instances = weighted_instances(pool_max(goal), goal, self.plan_obj, request.agent, POOL)
-            stand = stand_for(request.passable, request.agent, instances, heading)
+            stand = stand_for(request.passable, request.agent, instances, heading, self.arrival.reach_m,
+                              self.arrival.hedge_reach_m)
             if stand is not None:
                 leg, facing = stand
                 if not leg:
