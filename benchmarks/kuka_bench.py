@@ -58,8 +58,8 @@ def episode_file(task: str, mode: str, instructions: str, n: int, seed: int) -> 
 
 
 def table3(args) -> None:
-    suffix = "" if args.seed == DEFAULT_SEED else f"-seed{args.seed}"
-    name = RESULTS / f"table3-kuka{suffix}.json"
+    seed_tag = "" if args.seed == DEFAULT_SEED else f"-seed{args.seed}"
+    name = RESULTS / f"table3-kuka{seed_tag}.json"
     data = json.loads(name.read_text()) if name.is_file() else {}
     cells = data.get("cells", {})
     for row, (config_t, overrides, instructions) in ROWS.items():
@@ -77,7 +77,7 @@ def table3(args) -> None:
                 print(f"skipping {row}: {err}")
                 break
             eps = episode_file(task, mode, instructions, args.n, args.seed)
-            tag = f"kuka-{mode}-{task}-n{args.n}{suffix}-" + row.lower().replace(" w/ ", "-").replace(" ", "")
+            tag = f"kuka-{mode}-{task}-n{args.n}{seed_tag}-" + row.lower().replace(" w/ ", "-").replace(" ", "")
             out = RESULTS / "runs" / f"{tag}.jsonl"
             if args.fresh:
                 for suffix in (".jsonl", ".metrics.jsonl", ".summary.json"):

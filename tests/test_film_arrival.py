@@ -14,6 +14,13 @@ def one_hot(shape, *cells):
     return m
 
 
+def reaches(end, facing, centre, radius_m=1.25):
+    """A stop at ``end`` facing ``facing`` counts as reaching ``centre``: within the radius, within 45 degrees."""
+    angle = np.degrees(np.arctan2(centre[0] - end[0], centre[1] - end[1]))
+    return (np.hypot(end[0] - centre[0], end[1] - centre[1]) * 0.25 <= radius_m
+            and abs((angle - facing + 180) % 360 - 180) <= 45)
+
+
 def single(instance, weight=1.0):
     rows, cols = np.nonzero(instance)
     return Instance(instance, (float(rows.mean()), float(cols.mean())), weight)
@@ -58,18 +65,8 @@ def test_a_stop_between_two_likely_instances_reaches_both():
     agent = (12, 4)
     alone, _ = stand_for(passable, agent, [single(a)], heading=270.0)
     both, facing = stand_for(passable, agent, [single(a), single(b, 0.6)], heading=270.0)
-    end = both[-1]
-    for centre in ((4, 4), (4, 8)):
-        assert np.hypot(end[0] - centre[0], end[1] - centre[1]) * 0.25 <= 1.25
-        angle = np.degrees(np.arctan2(centre[0] - end[0], centre[1] - end[1]))
-        assert abs((angle - facing + 180) % 360 - 180) <= 45
+    assert reaches(both[-1], facing, (4, 4)) and reaches(both[-1], facing, (4, 8))
     assert len(alone) < len(both)  # hedging costs steps, so it is not done for one instance
-
-
-def reaches(end, facing, centre, radius_m):
-    angle = np.degrees(np.arctan2(centre[0] - end[0], centre[1] - end[1]))
-    return (np.hypot(end[0] - centre[0], end[1] - centre[1]) * 0.25 <= radius_m + 1e-9
-            and abs((angle - facing + 180) % 360 - 180) <= 45 + 1e-9)
 
 
 def test_hedge_reach_covers_a_second_instance_out_to_the_success_radius():
@@ -100,10 +97,7 @@ def test_a_second_choice_is_reached_besides_the_first_never_instead():
     a, b, c = one_hot((16, 16), (4, 4)), one_hot((16, 16), (12, 12)), one_hot((16, 16), (12, 8))
     passable[a | b | c] = False
     leg, facing = stand_for(passable, (8, 8), [single(a), single(b, 0.9), single(c, 0.9)], heading=0.0)
-    end = leg[-1] if leg else (8, 8)
-    assert np.hypot(end[0] - 4, end[1] - 4) * 0.25 <= 1.25  # b and c together outweigh a, but a comes first
-    angle = np.degrees(np.arctan2(4 - end[0], 4 - end[1]))
-    assert abs((angle - facing + 180) % 360 - 180) <= 45
+    assert reaches(leg[-1] if leg else (8, 8), facing, (4, 4))  # b and c together outweigh a, but a comes first
 
 
 def test_chosen_instance_follows_the_plans_goal_channel_not_the_agent():
