@@ -37,7 +37,7 @@ ROWS = {
     "PIP": ("configs/alfred-nav-pip.yaml", []),
     "PIP - g": ("configs/alfred-nav-pip.yaml", ["planner.checkpoint=runs/alfred-nav-no-g/final"]),
     "PIP, instruction frame": ("configs/alfred-nav-pip-instruction.yaml", []),
-    "PIP, hedged to 1.5 m": ("configs/alfred-nav-pip.yaml", ["world.arrival.hedge_reach_m=1.5"]),
+    "PIP, without the hedge": ("configs/alfred-nav-pip.yaml", ["world.arrival.hedge_reach_m=null"]),
     "expert": ("configs/alfred-nav-fmm.yaml", ["planner.type=expert"]),
 }
 

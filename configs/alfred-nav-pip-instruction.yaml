@@ -8,8 +8,13 @@ world:
   observability: partial
   goal_sigma: 2.0
   # the goal channel marks the target object, so it grounds the instruction in one instance; where
-  # to stand is the painted path's end (measured against marking the expert's stop cell: see RESULTS)
+  # to stand is the nearest pose that reaches the instance it chose (world.arrival; measured against
+  # marking the expert's stop cell: see RESULTS)
   goal_at: object
+  # psi's last leg stops within 1.25 m of the instance the goal channel chose; the other instances it
+  # weighs count as reached out to the 1.5 m success radius (chosen on the holdout: see RESULTS)
+  arrival:
+    hedge_reach_m: 1.5
   # canvases turned so that the agent faces up as it did when given the instruction: "turn left",
   # "on your right" then always mean one side of the canvas
   canvas_frame: instruction

@@ -9,6 +9,10 @@ world:
   # to stand is the nearest pose that reaches the instance it chose (world.arrival; measured against
   # marking the expert's stop cell: see RESULTS)
   goal_at: object
+  # psi's last leg stops within 1.25 m of the instance the goal channel chose; the other instances it
+  # weighs count as reached out to the 1.5 m success radius (chosen on the holdout: see RESULTS)
+  arrival:
+    hedge_reach_m: 1.5
   # the learning curve watches train-split floor plans kept out of training (two of each room
   # type), so that the step count is chosen without the valid splits
   holdout_floor_plans: [FloorPlan2, FloorPlan20, FloorPlan205, FloorPlan224, FloorPlan305, FloorPlan318,

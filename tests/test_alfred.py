@@ -298,6 +298,17 @@ def test_holdout_floor_plans_stay_out_of_training_and_feed_quick_eval():
         AlfredNavWorldConfig(eval_split="holdout")
 
 
+def test_an_arrival_radius_past_the_success_radius_is_a_config_error_naming_the_field():
+    from film_pip.config import ConfigError, load_config
+
+    config = Path(__file__).resolve().parent.parent / "configs" / "alfred-nav-pip.yaml"
+    assert load_config(config, ["world.arrival.hedge_reach_m=1.5"]).world.arrival.hedge_reach_m == 1.5
+    with pytest.raises(ConfigError, match="world.arrival.hedge_reach_m=1.75"):
+        load_config(config, ["world.arrival.hedge_reach_m=1.75"])
+    with pytest.raises(ConfigError, match="world.arrival.reach_m"):
+        load_config(config, ["world.arrival.reach_m=2"])
+
+
 @pytest.mark.parametrize("config, frame", [("alfred-nav-pip.yaml", "map"),
                                            ("alfred-nav-pip-instruction.yaml", "instruction")])
 def test_shipped_alfred_checkpoints_play_unseen_episodes_without_collisions(tmp_path, config, frame):

@@ -19,7 +19,7 @@ from adapters.alfred.data import AlfredDataError, load_floor_plan, load_trajecto
 from adapters.alfred.episodes import AlfredEpisode, EpisodeError, read_episodes
 from adapters.alfred.scene import SceneMap, build_scene
 from adapters.alfred.visibility import CameraView, RayView
-from adapters.alfred.task import AlfredNavTask
+from adapters.alfred.task import SUCCESS_RADIUS_M, AlfredNavTask
 from adapters.film.conventions import ACTION_NAMES
 from adapters.film.arrival import ArrivalConfig
 from adapters.film.search import SearchConfig
@@ -72,6 +72,10 @@ class AlfredNavWorldConfig(TypedConfig):
     def _holdout_named(self):
         if self.eval_split == "holdout" and not self.holdout_floor_plans:
             raise ValueError("world.eval_split=holdout needs world.holdout_floor_plans")
+        for name in ("reach_m", "hedge_reach_m"):  # a stop farther than the success radius never counts
+            value = getattr(self.arrival, name)
+            if value is not None and value > SUCCESS_RADIUS_M:
+                raise ValueError(f"world.arrival.{name}={value} is past ALFRED's {SUCCESS_RADIUS_M} m success radius")
         return self
 
 
