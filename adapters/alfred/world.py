@@ -72,6 +72,10 @@ class AlfredNavWorldConfig(TypedConfig):
     def _holdout_named(self):
         if self.eval_split == "holdout" and not self.holdout_floor_plans:
             raise ValueError("world.eval_split=holdout needs world.holdout_floor_plans")
+        return self
+
+    @model_validator(mode="after")
+    def _arrival_within_success(self):
         for name in ("reach_m", "hedge_reach_m"):  # a stop farther than the success radius never counts
             value = getattr(self.arrival, name)
             if value is not None and value > SUCCESS_RADIUS_M:
