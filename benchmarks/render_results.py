@@ -76,6 +76,12 @@ def learning_curves() -> list[str]:
     return out
 
 
+def _provenance(data: dict) -> str:
+    """The 'Commands: ... · machine: ... · date' line of a results file that gathers several runs."""
+    runs = ", ".join(f"`{c}`" for c in data.get("commands", [data.get("command")]))
+    return f"Commands: {runs} · machine: {data['machine']} · {data['date']}"
+
+
 def alfred_table() -> list[str]:
     out = []
     order = ["FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP - g", "expert"]
@@ -85,8 +91,7 @@ def alfred_table() -> list[str]:
         t1 = json.loads(path.read_text())
         out += [f"## Table 1 analog: ALFRED navigation at map level ({t1['trajectories_per_split']} trajectories per "
                 f"split, seed {t1['seed']})", "",
-                f"Commands: {', '.join(f'`{c}`' for c in t1.get('commands', [t1.get('command')]))} · machine: "
-                f"{t1['machine']} · {t1['date']}", "",
+                _provenance(t1), "",
                 "Per navigation subgoal: SR, PLW-SR; per trajectory-annotation (all its navigation subgoals): task SR, "
                 "GC, PLW-GC. The paper's Table 1 scores whole ALFRED tasks (navigation and interaction), so it is "
                 "quoted, not compared cell by cell (SR / PLWSR / GC / PLWGC): "
@@ -126,7 +131,7 @@ def kuka_table() -> list[str]:
     columns = ["single stack", "single rearrange", "multi stack", "multi rearrange"]
     out = [f"## Table 3 analog: Kuka block stacking and rearrangement in pybullet ({t3['episodes_per_cell']} "
            f"episodes per cell, seed {t3['seed']})", "",
-           "Commands: " + ", ".join(f"`{c}`" for c in t3["commands"]) + f" · machine: {t3['machine']} · {t3['date']}", "",
+           _provenance(t3), "",
            "Satisfied / specified constraints (%), as in Diffuser, Decision Diffuser and the paper. Wall time per "
            "episode is split into physics (pybullet steps) and planning (denoising and psi).", "",
            "| row | " + " | ".join(columns) + " | s / episode (physics + planning), multi stack |",
@@ -146,8 +151,7 @@ def kuka_table() -> list[str]:
         other = json.loads(path.read_text())
         out += [f"### The same cells on another seed ({other['episodes_per_cell']} episodes per cell, seed "
                 f"{other['seed']})", "",
-                "Commands: " + ", ".join(f"`{c}`" for c in other["commands"]) +
-                f" · machine: {other['machine']} · {other['date']}", "",
+                _provenance(other), "",
                 "| row | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
         out += [f"| {row} | " + " | ".join(_fmt(cells.get(c, {}).get("satisfied_pct")) for c in columns) + " |"
                 for row, cells in other["cells"].items()]
