@@ -70,8 +70,9 @@ class DataConfig(StrictModel):
     seed: int = 1
     states_per_episode: int = Field(1, ge=1, description="training states sampled along each expert path")
     offpath_states: int = Field(
-        0, ge=0, description="extra states per episode reached by a short random detour off the expert "
-        "path, labelled with the expert's route from there (counters on-the-fly drift)")
+        0, ge=0, description="extra states per episode off the expert's own (a short random detour in the "
+        "grid worlds, one wrong pick-and-place in Kuka's multi mode), labelled with the expert's way on from "
+        "there (counters on-the-fly drift)")
     max_detour: int = Field(4, ge=1, description="longest random detour of an off-path state")
     phrasings: Literal["train", "heldout", "canonical"] = "train"
 
@@ -99,6 +100,9 @@ class TrainConfig(StrictModel):
     regression_warmup_steps: int = Field(
         0, ge=0, description="train the first N steps with the regression objective (the plan from zeros at "
         "the noisiest timestep), then diffusion: the network learns to read the instruction first")
+    instruction_dropout: float = Field(
+        0.0, ge=0, lt=1, description="share of the training states whose instruction is replaced by the empty "
+        "one, so the planner also learns an unconditional plan (classifier-free guidance, planner.guidance_scale)")
     checkpoint_every: int = Field(250, ge=1)
     eval_every: int = Field(0, ge=0, description="steps between held-out SR checks (0 = off)")
     eval_episodes: int = Field(128, ge=1)

@@ -29,7 +29,7 @@ from tqdm.auto import tqdm
 from film_pip import registry
 from film_pip.config import ExperimentConfig, TrainConfig, dump_config
 from film_pip.data import PlanDataset
-from film_pip.models.pipeline_pip import PIPPipeline, num_parameters
+from film_pip.models.pipeline_pip import UNCONDITIONAL, PIPPipeline, num_parameters
 from film_pip.text_encoders import build_text_encoder
 
 logger = logging.getLogger(__name__)
@@ -61,9 +61,11 @@ def timestep_weights(tc: TrainConfig, num_timesteps: int) -> torch.Tensor | None
 
 def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, generator: torch.Generator,
                    positive_weight: float, device: torch.device,
-                   t_weights: torch.Tensor | None = None, regression: bool | None = None) -> torch.Tensor:
+                   t_weights: torch.Tensor | None = None, regression: bool | None = None,
+                   instruction_dropout: float = 0.0) -> torch.Tensor:
     """Weighted MSE of one batch. ``regression`` (default: the model's objective) trains the one-pass
-    mapping from zeros at the noisiest timestep, which is the BC baseline and the diffusion warm-up."""
+    mapping from zeros at the noisiest timestep, which is the BC baseline and the diffusion warm-up.
+    ``instruction_dropout``: that share of the states gets the empty instruction (classifier-free guidance)."""
     sched = pipe.scheduler
     if regression is None:
         regression = pipe.model_cfg.objective == "regression"
@@ -82,6 +84,9 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
     labels = torch.from_numpy(dataset.labels[idx.numpy()].astype("int64")).to(device)
     canvas = pipe.encode_canvas(labels)
     texts = [dataset.instructions[i] for i in dataset.instruction_ids[idx.numpy()]]
+    if instruction_dropout > 0:
+        dropped = torch.rand(len(texts), generator=generator) < instruction_dropout
+        texts = [UNCONDITIONAL if d else t for t, d in zip(texts, dropped.tolist())]
     tokens, mask = pipe.encode_instructions(texts)
     spatial, cond = pipe.condition(canvas, tokens.to(device), mask.to(device))
     pred = pipe.unet(pipe.denoise_step_input(spatial, noisy), t, **cond).sample
@@ -256,7 +261,8 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         idx = torch.randint(0, len(dataset), (tc.batch_size,), generator=gen)
         with accelerator.autocast():
             loss = diffusion_loss(pipe, dataset, idx, gen, tc.positive_weight, device, t_weights,
-                                  regression=True if step < tc.regression_warmup_steps else None)
+                                  regression=True if step < tc.regression_warmup_steps else None,
+                                  instruction_dropout=tc.instruction_dropout)
         accelerator.backward(loss)
         optimizer.step()
         lr_scheduler.step()

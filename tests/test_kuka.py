@@ -245,3 +245,63 @@ def test_plan_samples_take_the_move_most_plans_read(samples, satisfied):
     task, stats = world.play(planner, episode)
     assert set(planner.batches) == {samples} and stats["plans"] == len(planner.batches)
     assert task.satisfied == satisfied and task.total == 1
+
+
+def test_expert_puts_a_misplaced_cube_right_in_physics():
+    """After a wrong first move (a pair's top on the other pair's bottom) the expert takes the misplaced
+    cube straight to its own bottom, then finishes within the move budget."""
+    from adapters.kuka.expert import next_pair
+
+    scene = KukaScene()
+    for i in range(4):
+        ep = generate_episode("rearrange", "multi", i, 12)
+        task = KukaTask(ep, scene, "listed")
+        (a, b), (_c, d) = task.build_order
+        blocks = task.blocks()
+        task.move(cell_of(*blocks[a][:2]), cell_of(*blocks[d][:2]))
+        assert task.satisfied == 0
+        assert next_pair(task.build_order, task.blocks()) == (a, b)
+        while not task.done:
+            task.move(*expert_move(task))
+        assert task.satisfied == task.total == 2, task.result_line()
+        assert len(task.moves) == 3
+    scene.close()
+
+
+def test_next_pair_on_hand_placed_blocks():
+    from adapters.kuka.expert import is_clear, next_pair
+
+    order = [("green", "red"), ("blue", "green"), ("yellow", "blue")]
+    blocks = {"red": (0.5, 0.0, 0.025), "green": (0.6, 0.1, 0.025), "blue": (0.6, 0.1, 0.075),
+              "yellow": (0.45, -0.2, 0.025)}  # blue already on green, which is still to go on red
+    assert not is_clear(blocks, "green") and is_clear(blocks, "blue")
+    assert next_pair(order, blocks) == ("yellow", "blue")  # the first open pair one move can do
+    blocks["yellow"] = (0.6, 0.1, 0.125)  # yellow on blue too: no open pair can be done in one move
+    assert next_pair(order, blocks) == ("green", "red")
+    blocks.update(green=(0.5, 0.0, 0.075), blue=(0.5, 0.0, 0.125), yellow=(0.5, 0.0, 0.175))
+    assert next_pair(order, blocks) == ("yellow", "blue")  # everything holds: the last pair
+
+
+def test_recovery_states_are_one_wrong_move_off_and_labelled_with_a_finishing_move():
+    import random
+
+    from adapters.kuka.training import _expert_finishes, _place, recovery_state
+
+    rng = random.Random(3)
+    for i in range(40):
+        ep = generate_episode(("stack", "rearrange")[i % 2], "multi", i, 5)
+        order = ep.order("listed")
+        state = recovery_state(ep, rng, "listed")
+        assert state is not None
+        blocks, top, bottom = state
+        assert satisfied(order, blocks) < len(order)
+        raised = [n for n, (_x, _y, z) in blocks.items() if z > CUBE]
+        assert (top, bottom) in order and satisfied([(top, bottom)], blocks) == 0
+        after = dict(blocks)
+        _place(after, top, bottom, rng)
+        assert _expert_finishes(order, after, 2 * len(order), rng)
+        # one wrong move off the expert's states: a raised cube not on the cube the build order puts it
+        # on, or else pairs done out of the build order
+        wrong = [n for n in raised if satisfied([c for c in order if c[0] == n], blocks) == 0]
+        done = [satisfied([c], blocks) == 1 for c in order]
+        assert len(wrong) == 1 or (not wrong and done != sorted(done, reverse=True)), (ep.id, blocks)

@@ -309,3 +309,38 @@ def test_training_flushes_denormals_and_leaves_the_process_as_it_was():
     with flushed_denormals():
         assert tiny() == 0.0
     assert tiny() != 0.0
+
+
+def test_guidance_moves_the_plan_away_from_the_unconditional_one(tiny_model_cfg, onehot_encoder, tiny_data):
+    """One DDIM step from noise gives the clipped predicted plan, linear in the UNet's output: guided
+    at scale w it is u + w (c - u) for the plans c with the instruction and u with the empty one."""
+    from film_pip.models.pipeline_pip import UNCONDITIONAL
+
+    pipe = _pipe(tiny_model_cfg, onehot_encoder, tiny_data)
+    ids = torch.from_numpy(tiny_data.labels[:2].astype("int64"))
+    text = ["Go to the apple.", "Go to the bowl."]
+    run = lambda texts, scale: pipe(ids, texts, 1, generator=torch.Generator().manual_seed(3),  # noqa: E731
+                                    guidance_scale=scale)[0]
+    c, u, guided = run(text, 1.0), run([UNCONDITIONAL] * 2, 1.0), run(text, 3.0)
+    expected = u + 3.0 * (c - u)
+    inside = (c.abs() < 0.999) & (u.abs() < 0.999) & (expected.abs() < 0.999)
+    assert inside.sum() > 20 and not torch.equal(c, u)
+    torch.testing.assert_close(guided[inside], expected[inside], atol=1e-4, rtol=1e-4)
+    assert torch.equal(run(text, 1.0), c)  # scale 1 is the plain plan
+
+
+def test_instruction_dropout_trains_on_the_empty_instruction(tiny_model_cfg, onehot_encoder, tiny_data):
+    from film_pip.models.pipeline_pip import UNCONDITIONAL
+
+    pipe = _pipe(tiny_model_cfg, onehot_encoder, tiny_data)
+    seen: list[str] = []
+    encode = pipe.encode_instructions
+    pipe.encode_instructions = lambda texts: (seen.extend(texts), encode(texts))[1]
+    idx, cpu = torch.arange(32), torch.device("cpu")
+    plain = diffusion_loss(pipe, tiny_data, idx, torch.Generator().manual_seed(0), 4.0, cpu)
+    assert UNCONDITIONAL not in seen
+    same = diffusion_loss(pipe, tiny_data, idx, torch.Generator().manual_seed(0), 4.0, cpu, instruction_dropout=0.0)
+    assert torch.equal(plain, same)  # no dropout draws nothing more: older runs reproduce
+    seen.clear()
+    diffusion_loss(pipe, tiny_data, idx, torch.Generator().manual_seed(0), 4.0, cpu, instruction_dropout=0.5)
+    assert 4 <= seen.count(UNCONDITIONAL) <= 28 and len(seen) == 32

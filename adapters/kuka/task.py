@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 from adapters.kuka.canvas import Cell, block_at, cell_of, centre_of, level_of
 from adapters.kuka.episodes import KukaEpisode
+from adapters.kuka.expert import next_pair
 from adapters.kuka.metric import satisfied
 from adapters.kuka.psi import Waypoint, execute, pick_and_place
 from adapters.kuka.sim import KukaScene
@@ -93,10 +94,7 @@ class KukaTask:
 
 
 def expert_move(task: KukaTask) -> tuple[Cell, Cell]:
-    """The scripted expert: the first constraint of the build order that does not hold yet."""
+    """The scripted expert: ``next_pair`` of the build order, as (pick cell, place cell)."""
     blocks = task.blocks()
-    for top, bottom in task.build_order:
-        if not task.holds(top, bottom):
-            return cell_of(*blocks[top][:2]), cell_of(*blocks[bottom][:2])
-    top, bottom = task.build_order[-1]
+    top, bottom = next_pair(task.build_order, blocks)
     return cell_of(*blocks[top][:2]), cell_of(*blocks[bottom][:2])

@@ -37,6 +37,9 @@ PLANNER_CONFIG = "planner_config.json"
 OPTIONAL_COMPONENTS = {"map_encoder": MapVectorEncoder, "canvas_projection": CanvasProjection}
 
 
+UNCONDITIONAL = ""  # the instruction of classifier-free guidance's unconditional plan
+
+
 def make_scheduler(model_cfg: PIPModelSection) -> DDIMScheduler:
     return DDIMScheduler(
         num_train_timesteps=model_cfg.num_train_timesteps,
@@ -192,20 +195,27 @@ class PIPPipeline:
     @torch.no_grad()
     def __call__(self, label_ids: torch.Tensor, instructions: list[str], num_inference_steps: int = 5,
                  generator: torch.Generator | None = None, init: torch.Tensor | None = None,
-                 strength: float = 1.0, scheduler: str = "ddim") -> tuple[torch.Tensor, int]:
+                 strength: float = 1.0, scheduler: str = "ddim",
+                 guidance_scale: float = 1.0) -> tuple[torch.Tensor, int]:
         """Paints plans for a batch. Returns ((B, P, H, W) plans in [-1, 1], denoiser calls).
 
         ``init`` (B, P, H, W) warm-starts from earlier plans: they are noised to ``strength``
-        of the way to pure noise and denoised from there, so fewer steps run.
+        of the way to pure noise and denoised from there, so fewer steps run. ``guidance_scale`` above
+        1 is classifier-free guidance: each step also denoises with the empty instruction (in the same
+        batch) and moves the prediction that much further from it (for checkpoints trained with
+        ``train.instruction_dropout``).
         """
         sched = self.scheduler if scheduler == "ddim" else SCHEDULERS[scheduler].from_config(self.scheduler.config)
         device = self.device
         dtype = self.unet.dtype
         label_ids = label_ids.to(device)
         canvas = self.encode_canvas(label_ids).to(dtype)
+        b, _, h, w = canvas.shape
+        guided = guidance_scale != 1.0 and self.model_cfg.objective != "regression"
+        if guided:
+            instructions, canvas = list(instructions) + [UNCONDITIONAL] * b, torch.cat([canvas, canvas])
         tokens, mask = self.encode_instructions(instructions)
         spatial, cond = self.condition(canvas, tokens.to(device, dtype), mask.to(device))
-        b, _, h, w = canvas.shape
         if self.model_cfg.objective == "regression":  # BC: one pass, no noise, nothing to warm-start
             t = torch.tensor(self.regression_timestep, device=device)
             x = torch.zeros((b, self.plan_channels, h, w), device=device, dtype=dtype)
@@ -226,8 +236,12 @@ class PIPPipeline:
         # as diffusers pipelines do: pass a generator only to solvers whose step() takes one
         extra = {"generator": generator} if "generator" in inspect.signature(sched.step).parameters else {}
         for t in timesteps:
-            inp = self.denoise_step_input(spatial, sched.scale_model_input(x, t))
+            xin = sched.scale_model_input(x, t)
+            inp = self.denoise_step_input(spatial, torch.cat([xin, xin]) if guided else xin)
             out = self.unet(inp, t, **cond).sample
+            if guided:
+                conditional, unconditional = out.chunk(2)
+                out = unconditional + guidance_scale * (conditional - unconditional)
             x = sched.step(out, t, x, **extra).prev_sample
         return x.clamp(-1, 1).float(), len(timesteps)
 

@@ -25,6 +25,8 @@ class PIPConfig(TypedConfig):
                             description="a checkpoint folder, or builtin:NAME for a shipped one")
     num_inference_steps: int = Field(5, ge=1, description="denoising steps of a plan from noise")
     scheduler: Literal["ddim", "dpm", "unipc"] = "ddim"
+    guidance_scale: float = Field(1.0, ge=0, description="classifier-free guidance: above 1 for checkpoints "
+                                  "trained with train.instruction_dropout; each step then runs twice the batch")
     warm_start: bool = Field(False, description="start a replan from the previous plan, re-noised")
     warm_strength: float = Field(0.4, gt=0, le=1, description="share of the steps a warm replan runs")
     seed: int = 0
@@ -86,7 +88,7 @@ class PIPPlanner(Planner):
         plans, calls = pipe(ids, [r.instruction for r in requests], self.config.num_inference_steps,
                             generator=self.generator, init=init,
                             strength=self.config.warm_strength if warm else 1.0,
-                            scheduler=self.config.scheduler)
+                            scheduler=self.config.scheduler, guidance_scale=self.config.guidance_scale)
         raw = plans.cpu().numpy()
         return np.stack([np.rot90(p, -k, (1, 2)) for p, k in zip(raw, turns)]), calls
 
