@@ -8,7 +8,7 @@ cubes are clear, so a misplaced cube goes straight to the cube it belongs on.
 from __future__ import annotations
 
 from adapters.kuka.canvas import block_at, cell_of
-from adapters.kuka.metric import satisfied
+from adapters.kuka.metric import holds
 
 Blocks = dict[str, tuple[float, float, float]]
 
@@ -21,7 +21,7 @@ def is_clear(blocks: Blocks, name: str) -> bool:
 def next_pair(build_order: list[tuple[str, str]], blocks: Blocks) -> tuple[str, str]:
     """(top, bottom) to move next: the first open pair with both cubes clear, else the first open one
     (it cannot be done in one move), else the last pair when everything holds."""
-    open_pairs = [(t, b) for t, b in build_order if satisfied([(t, b)], blocks) == 0]
+    open_pairs = [(t, b) for t, b in build_order if not holds(blocks[t], blocks[b])]
     if not open_pairs:
         return build_order[-1]
     return next(((t, b) for t, b in open_pairs if is_clear(blocks, t) and is_clear(blocks, b)), open_pairs[0])
