@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from adapters.kuka.canvas import Cell, block_at, cell_of, centre_of, level_of
 from adapters.kuka.episodes import KukaEpisode
 from adapters.kuka.expert import next_pair
+from adapters.kuka.metric import holds as pair_holds
 from adapters.kuka.metric import satisfied
 from adapters.kuka.psi import Waypoint, execute, pick_and_place
 from adapters.kuka.sim import KukaScene
@@ -64,7 +65,8 @@ class KukaTask:
 
     def holds(self, top: str, bottom: str) -> bool:
         """Whether [top, bottom] holds now (DESIGN.md 6.2's rule)."""
-        return satisfied([(top, bottom)], self.blocks()) == 1
+        blocks = self.blocks()
+        return pair_holds(blocks[top], blocks[bottom])
 
     # -- dynamics ---------------------------------------------------------------------------
     def move(self, pick: Cell, place: Cell) -> MoveRecord:
