@@ -103,7 +103,8 @@ def test_read_plan_takes_roles_from_the_goal_channel():
         goal[c] = 1.0
     assert read_plan(path, goal, blocks) == ("red", cell_of(0.6, 0.1))  # red goes onto green
     goal[:] = 0.0
-    goal[3, 3] = 1.0  # the goal on a free cell: put the cube down there
+    goal[3, 3:5] = 1.0  # the goal on free cells: put the cube down on the 2 x 2 cells most painted
+    goal[4, 4] = 0.5
     assert read_plan(path, goal, blocks) == ("red", (3, 3))
 
 
@@ -248,60 +249,95 @@ def test_plan_samples_take_the_move_most_plans_read(samples, satisfied):
 
 
 def test_expert_puts_a_misplaced_cube_right_in_physics():
-    """After a wrong first move (a pair's top on the other pair's bottom) the expert takes the misplaced
-    cube straight to its own bottom, then finishes within the move budget."""
-    from adapters.kuka.expert import next_pair
+    """After a wrong first move the expert mends it and finishes within the move budget: a pair's top
+    set on the other pair's bottom goes straight to its own bottom (3 moves in all); a bottom set on
+    the other pair's bottom, hiding it, goes down on the table first (4 moves)."""
+    from adapters.kuka.expert import TABLE, next_move
 
     scene = KukaScene()
     for i in range(4):
         ep = generate_episode("rearrange", "multi", i, 12)
         task = KukaTask(ep, scene, "listed")
         (a, b), (_c, d) = task.build_order
+        wrong, mend, moves = ((a, d), (a, b), 3) if i % 2 else ((b, d), (b, TABLE), 4)
         blocks = task.blocks()
-        task.move(cell_of(*blocks[a][:2]), cell_of(*blocks[d][:2]))
+        task.move(cell_of(*blocks[wrong[0]][:2]), cell_of(*blocks[wrong[1]][:2]))
         assert task.satisfied == 0
-        assert next_pair(task.build_order, task.blocks()) == (a, b)
+        assert next_move(task.build_order, task.blocks()) == mend
         while not task.done:
             task.move(*expert_move(task))
         assert task.satisfied == task.total == 2, task.result_line()
-        assert len(task.moves) == 3
+        assert len(task.moves) == moves
+        if mend[1] is TABLE:  # down on the plane, clear of the others, inside the workspace
+            x, y, z = task.blocks()[b]
+            assert 0.40 - 1e-6 <= x <= 0.70 + 1e-6 and -0.30 - 1e-6 <= y <= 0.30 + 1e-6
+            assert abs(z - CUBE / 2) < 0.005
     scene.close()
 
 
-def test_next_pair_on_hand_placed_blocks():
-    from adapters.kuka.expert import is_clear, next_pair
+def test_next_move_on_hand_placed_blocks():
+    from adapters.kuka.expert import TABLE, is_clear, next_move
 
     order = [("green", "red"), ("blue", "green"), ("yellow", "blue")]
     blocks = {"red": (0.5, 0.0, 0.025), "green": (0.6, 0.1, 0.025), "blue": (0.6, 0.1, 0.075),
               "yellow": (0.45, -0.2, 0.025)}  # blue already on green, which is still to go on red
     assert not is_clear(blocks, "green") and is_clear(blocks, "blue")
-    assert next_pair(order, blocks) == ("yellow", "blue")  # the first open pair one move can do
-    blocks["yellow"] = (0.6, 0.1, 0.125)  # yellow on blue too: no open pair can be done in one move
-    assert next_pair(order, blocks) == ("green", "red")
-    blocks.update(green=(0.5, 0.0, 0.075), blue=(0.5, 0.0, 0.125), yellow=(0.5, 0.0, 0.175))
-    assert next_pair(order, blocks) == ("yellow", "blue")  # everything holds: the last pair
+    assert next_move(order, blocks) == ("blue", TABLE)  # yellow on blue would bury green deeper
+    blocks["blue"] = (0.45, -0.2, 0.075)  # blue on yellow instead: it hides nothing needed yet
+    assert next_move(order, blocks) == ("green", "red")
+    blocks["green"] = (0.5, 0.0, 0.075)
+    assert next_move(order, blocks) == ("blue", "green")  # straight off yellow onto green
+    blocks["blue"] = (0.5, 0.0, 0.125)
+    assert next_move(order, blocks) == ("yellow", "blue")
+    blocks.update(yellow=(0.5, 0.0, 0.175))
+    assert next_move(order, blocks) == ("yellow", "blue")  # everything holds: the last pair
 
 
-def test_recovery_states_are_one_wrong_move_off_and_labelled_with_a_finishing_move():
+def test_table_spot_keeps_clear_of_the_others_and_inside_the_workspace():
+    from adapters.kuka.canvas import footprint, table_cell, table_corner
+    from adapters.kuka.episodes import MIN_SEPARATION
+    from adapters.kuka.expert import table_spot
+
+    for i in range(30):
+        ep = generate_episode("stack", "multi", i, 13)
+        blocks = {n: (x, y, CUBE / 2) for n, (x, y) in ep.blocks.items()}
+        top, bottom = ep.constraints[0]
+        blocks[top] = (*blocks[bottom][:2], 1.5 * CUBE)
+        x, y = table_spot(blocks, top)
+        assert 0.40 - 1e-6 <= x <= 0.70 + 1e-6 and -0.30 - 1e-6 <= y <= 0.30 + 1e-6
+        assert all(np.hypot(x - u, y - v) >= MIN_SEPARATION for n, (u, v, _) in blocks.items() if n != top)
+        assert np.allclose(table_corner(table_cell(x, y)), (x, y))
+        assert len(footprint(x, y)) == 4
+
+
+def test_recovery_states_lead_back_from_one_wrong_move():
     import random
 
-    from adapters.kuka.training import _expert_finishes, _place, recovery_state
+    from adapters.kuka.expert import TABLE
+    from adapters.kuka.training import _place, recovery_states
 
     rng = random.Random(3)
+    tabled = 0
     for i in range(40):
         ep = generate_episode(("stack", "rearrange")[i % 2], "multi", i, 5)
         order = ep.order("listed")
-        state = recovery_state(ep, rng, "listed")
-        assert state is not None
-        blocks, top, bottom = state
+        states = recovery_states(ep, rng, "listed")
+        assert states
+        blocks = states[0][0]
         assert satisfied(order, blocks) < len(order)
-        raised = [n for n, (_x, _y, z) in blocks.items() if z > CUBE]
-        assert (top, bottom) in order and satisfied([(top, bottom)], blocks) == 0
-        after = dict(blocks)
-        _place(after, top, bottom, rng)
-        assert _expert_finishes(order, after, 2 * len(order), rng)
         # one wrong move off the expert's states: a raised cube not on the cube the build order puts it
         # on, or else pairs done out of the build order
+        raised = [n for n, (_x, _y, z) in blocks.items() if z > CUBE]
         wrong = [n for n in raised if satisfied([c for c in order if c[0] == n], blocks) == 0]
         done = [satisfied([c], blocks) == 1 for c in order]
         assert len(wrong) == 1 or (not wrong and done != sorted(done, reverse=True)), (ep.id, blocks)
+        # the labels play back to every constraint within what is left of the move budget
+        after = dict(blocks)
+        for before, top, bottom in states:
+            assert before.keys() == after.keys()
+            assert (top, bottom) in order or bottom is TABLE
+            tabled += bottom is TABLE
+            _place(after, top, bottom, rng)
+        assert satisfied(order, after) == len(order)
+        assert len(states) < 2 * len(order)
+    assert tabled > 0

@@ -28,6 +28,18 @@ def centre_of(cell: Cell) -> tuple[float, float]:
     return X0 + (cell[0] + 0.5) * CELL_M, Y0 + (cell[1] + 0.5) * CELL_M
 
 
+def table_corner(cell: Cell) -> tuple[float, float]:
+    """Where a cube set down on the plane at ``cell`` goes: the corner ``cell`` shares with the cell
+    diagonally after it, so that it covers 2 x 2 cells like any other cube."""
+    x, y = centre_of(cell)
+    return x + CELL_M / 2, y + CELL_M / 2
+
+
+def table_cell(x: float, y: float) -> Cell:
+    """The cell ``table_corner`` turns into the corner (x, y)."""
+    return cell_of(x - CELL_M / 2, y - CELL_M / 2)
+
+
 def level_of(z: float) -> int:
     """Stack level of a cube whose centre is at height ``z``: 0 on the plane."""
     return max(0, int(round((z - CUBE / 2) / CUBE)))

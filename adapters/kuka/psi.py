@@ -73,8 +73,9 @@ def top_cubes(blocks: dict[str, tuple[float, float, float]]) -> list[str]:
 def read_plan(path_map: np.ndarray, goal_map: np.ndarray | None,
               blocks: dict[str, tuple[float, float, float]]) -> tuple[str, tuple[int, int]]:
     """(cube to pick, canvas cell to place it on) from a painted plan. The place is the top cube
-    under the most goal paint (its cell), or, where no cube is painted, the painted free cell (the
-    cube goes on the plane there). The pick is the other top cube under the most path paint."""
+    under the most goal paint (its cell), or, where no cube is painted, the top-left cell of the 2 x 2
+    free cells under the most paint (the cube goes on the plane there). The pick is the other top
+    cube under the most path paint."""
     tops = top_cubes(blocks)
     target = goal_map if goal_map is not None else path_map
 
@@ -89,8 +90,9 @@ def read_plan(path_map: np.ndarray, goal_map: np.ndarray | None,
     pick = max((n for n in tops if n != place), key=lambda n: score(path_map, n))
     if place is not None:
         return pick, cell_of(*blocks[place][:2])
-    free = target.copy()
+    free = target.astype(np.float64)
     for n in blocks:
         for c in footprint(*blocks[n][:2]):
             free[c] = -np.inf
-    return pick, tuple(int(v) for v in np.unravel_index(int(np.argmax(free)), free.shape))
+    windows = free[:-1, :-1] + free[1:, :-1] + free[:-1, 1:] + free[1:, 1:]  # a cube covers 2 x 2 cells
+    return pick, tuple(int(v) for v in np.unravel_index(int(np.argmax(windows)), windows.shape))

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from adapters.kuka.canvas import Cell, block_at, cell_of, centre_of, level_of
+from adapters.kuka.canvas import Cell, block_at, cell_of, level_of, table_cell, table_corner
 from adapters.kuka.episodes import KukaEpisode
-from adapters.kuka.expert import next_pair
+from adapters.kuka.expert import TABLE, next_move, table_spot
 from adapters.kuka.metric import holds as pair_holds
 from adapters.kuka.metric import satisfied
 from adapters.kuka.psi import Waypoint, execute, pick_and_place
@@ -70,8 +70,9 @@ class KukaTask:
 
     # -- dynamics ---------------------------------------------------------------------------
     def move(self, pick: Cell, place: Cell) -> MoveRecord:
-        """Pick the topmost cube at ``pick`` and set it on whatever stands at ``place``. A pick cell
-        with no cube wastes the move (the arm goes there and back)."""
+        """Pick the topmost cube at ``pick`` and set it on whatever stands at ``place``; where nothing
+        does, down on the plane over ``place`` and the three cells after it (the cube covers 2 x 2
+        cells). A pick cell with no cube wastes the move (the arm goes there and back)."""
         if self.done:
             raise RuntimeError(f"{self.episode.id}: move after the episode ended")
         blocks = self.blocks()
@@ -83,7 +84,7 @@ class KukaTask:
             if support is not None:  # psi lines the cube up with the one it goes on
                 target_xy, height = others[support][:2], level_of(others[support][2]) + 1
             else:
-                target_xy, height = centre_of(place), 0
+                target_xy, height = table_corner(place), 0
             record.waypoints = pick_and_place(blocks[name], target_xy, height)
             execute(self.scene, name, record.waypoints)
         self.moves.append(record)
@@ -96,7 +97,8 @@ class KukaTask:
 
 
 def expert_move(task: KukaTask) -> tuple[Cell, Cell]:
-    """The scripted expert: ``next_pair`` of the build order, as (pick cell, place cell)."""
+    """The scripted expert: ``next_move`` of the build order, as (pick cell, place cell)."""
     blocks = task.blocks()
-    top, bottom = next_pair(task.build_order, blocks)
-    return cell_of(*blocks[top][:2]), cell_of(*blocks[bottom][:2])
+    top, bottom = next_move(task.build_order, blocks)
+    place = table_cell(*table_spot(blocks, top)) if bottom is TABLE else cell_of(*blocks[bottom][:2])
+    return cell_of(*blocks[top][:2]), place

@@ -4,7 +4,8 @@ Physics is only needed to check a plan. For training, a placed cube is put where
 its support, centred, one cube up) with a few millimetres of noise, so thousands of episodes take
 seconds. One state per pick-and-place: the canvas before the move, the sentences the planner sees
 (one in ``single`` mode, all in ``multi``), the path from the cube to pick to the cube to place it
-on (4-connected, canonical), and the goal: the place cube's cells.
+on (4-connected, canonical), and the goal: the place cube's cells, or the 2 x 2 cells of the table
+spot where the expert sets a misplaced cube down.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from tqdm.auto import tqdm
 
 from adapters.kuka.canvas import SIZE, cell_of, footprint, label_canvas
 from adapters.kuka.episodes import CUBE, generate_episode
-from adapters.kuka.expert import is_clear, next_pair
+from adapters.kuka.expert import TABLE, is_clear, next_move, table_spot
 from adapters.kuka.instructions import planner_text
 from adapters.kuka.metric import satisfied
 from film_pip.data import DatasetBuilder, PlanDataset
@@ -27,9 +28,13 @@ TASKS = ("stack", "rearrange")
 MODES = ("single", "multi")
 
 
-def _place(blocks: dict, top: str, bottom: str, rng: random.Random) -> None:
-    """Set ``top`` on ``bottom`` as psi does, give or take a few millimetres."""
-    bx, by, bz = blocks[bottom]
+def _place(blocks: dict, top: str, bottom: str | None, rng: random.Random) -> None:
+    """Set ``top`` on ``bottom`` as psi does, give or take a few millimetres; on the table spot the
+    expert picks where ``bottom`` is ``TABLE``."""
+    if bottom is TABLE:
+        (bx, by), bz = table_spot(blocks, top), -CUBE / 2
+    else:
+        bx, by, bz = blocks[bottom]
     blocks[top] = (bx + rng.uniform(-0.004, 0.004), by + rng.uniform(-0.004, 0.004), bz + CUBE)
 
 
@@ -47,26 +52,29 @@ def expert_states(episode, rng: random.Random, text_kind: str, ties: str = "colo
         _place(blocks, top, bottom, rng)
 
 
-def _expert_finishes(order: list, blocks: dict, moves_left: int, rng: random.Random) -> bool:
-    """Whether the expert's ``next_pair`` satisfies every constraint within ``moves_left`` moves."""
-    blocks = dict(blocks)
+def _expert_moves(order: list, blocks: dict, moves_left: int, rng: random.Random) -> list | None:
+    """(blocks, cube, support) before each of the expert's ``next_move`` moves from ``blocks`` until
+    every constraint holds; None if that takes more than ``moves_left`` moves."""
+    blocks, states = dict(blocks), []
     for _ in range(moves_left):
         if satisfied(order, blocks) == len(order):
-            return True
-        top, bottom = next_pair(order, blocks)
-        if not (is_clear(blocks, top) and is_clear(blocks, bottom)):
-            return False
+            return states
+        top, bottom = next_move(order, blocks)
+        if not is_clear(blocks, top) or (bottom is not TABLE and not is_clear(blocks, bottom)):
+            return None
+        states.append((dict(blocks), top, bottom))
         _place(blocks, top, bottom, rng)
-    return satisfied(order, blocks) == len(order)
+    return states if satisfied(order, blocks) == len(order) else None
 
 
-def recovery_state(episode, rng: random.Random, ties: str = "colour", tries: int = 20):
-    """(blocks, pick, place) one wrong pick-and-place off the expert's states, multi mode.
+def recovery_states(episode, rng: random.Random, ties: str = "colour", tries: int = 20) -> list:
+    """[(blocks, pick, place)]: the expert's way back after one wrong pick-and-place, multi mode.
 
     The planner, played on the fly, sometimes sets a cube on the wrong one (a pair's top on the other
-    pair's bottom, two roles swapped) and never saw such a scene in training. The wrong move is drawn
-    from every move between two clear cubes but the expert's; kept only where the expert still
-    finishes within the episode's move budget, so the label is always a move that leads somewhere.
+    pair's bottom, a bottom on the other pair's bottom, two roles swapped) and never saw such a scene
+    in training. The wrong move is drawn from every move between two clear cubes but the expert's;
+    its states are kept only where the expert (``next_move``: onto the right cube, or down on the
+    table first) still finishes within the episode's move budget. Empty if no draw does.
     """
     order = episode.order(ties)
     budget = 2 * len(episode.constraints)
@@ -78,29 +86,32 @@ def recovery_state(episode, rng: random.Random, ties: str = "colour", tries: int
         clear = [n for n in sorted(blocks) if is_clear(blocks, n)]
         wrong = [(a, b) for a in clear for b in clear if a != b and (a, b) != order[k]]
         _place(blocks, *rng.choice(wrong), rng)
-        if satisfied(order, blocks) < len(order) and _expert_finishes(order, blocks, budget - k - 1, rng):
-            return (blocks, *next_pair(order, blocks))
-    return None
+        if satisfied(order, blocks) < len(order):
+            states = _expert_moves(order, blocks, budget - k - 1, rng)
+            if states:
+                return states
+    return []
 
 
-def _add_state(builder: DatasetBuilder, blocks: dict, sentences: list, visible: list, top: str, bottom: str,
-               text_kind: str) -> None:
+def _add_state(builder: DatasetBuilder, blocks: dict, sentences: list, visible: list, top: str,
+               bottom: str | None, text_kind: str) -> None:
     labels, names = label_canvas(blocks)
-    start, end = cell_of(*blocks[top][:2]), cell_of(*blocks[bottom][:2])
+    place_xy = table_spot(blocks, top) if bottom is TABLE else blocks[bottom][:2]
+    start, end = cell_of(*blocks[top][:2]), cell_of(*place_xy)
     path = np.zeros((SIZE, SIZE), np.uint8)
     for cell in canonical_path(np.ones((SIZE, SIZE), bool), start, end) or [start]:
         path[cell] = 1
     for cell in footprint(*blocks[top][:2]):
         path[cell] = 1
     goal = np.zeros((SIZE, SIZE), np.float32)
-    for cell in footprint(*blocks[bottom][:2]):
+    for cell in footprint(*place_xy):
         goal[cell] = 1.0
     builder.add(labels, names, planner_text(sentences, visible, text_kind), path, goal)
 
 
 def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:
-    """The expert's states of ``data.episodes`` episodes, plus ``data.offpath_states`` recovery states
-    per multi-mode episode."""
+    """The expert's states of ``data.episodes`` episodes, plus, ``data.offpath_states`` times per
+    multi-mode episode, the expert's states back from one wrong move."""
     c = world.config
     builder = DatasetBuilder(list(SPECIAL_LABELS))
     rng = random.Random(data.seed)
@@ -112,10 +123,10 @@ def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:
         for blocks, visible, sentences, top, bottom in expert_states(ep, rng, c.instructions, c.expert_order):
             _add_state(builder, blocks, sentences, visible, top, bottom, c.instructions)
         for _ in range(data.offpath_states if mode == "multi" else 0):
-            state = recovery_state(ep, rng, c.expert_order)
-            if state is not None:
+            for blocks, top, bottom in recovery_states(ep, rng, c.expert_order):
                 recovered += 1
-                _add_state(builder, state[0], list(ep.instructions), list(ep.constraints), *state[1:], c.instructions)
+                _add_state(builder, blocks, list(ep.instructions), list(ep.constraints), top, bottom,
+                           c.instructions)
     if data.offpath_states:
         log(f"kuka states: {recovered} recovery states after a wrong move")
     return builder.build()

@@ -1,0 +1,88 @@
+"""Which first move does a Kuka planner paint, by how the first sentence opens? (multi mode)
+
+    python benchmarks/kuka_first_move.py                       # kuka-si on multi rearrange
+    python benchmarks/kuka_first_move.py --task stack planner.checkpoint=runs/X/final
+
+Each fresh episode's opening scene is painted once, in batches, and read as psi reads it (no physics).
+The move is sorted by the roles of its two cubes: t1 / b1 the top and bottom of the constraint the
+expert does first, t2 / b2 another constraint's ("right" is t1 onto b1, "table" a cube set down on
+the plane). The rows are the first sentence's template and its first colour. The figures go to
+``benchmarks/results/kuka-first-move-<task>.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from adapters.kuka.canvas import block_at  # noqa: E402
+from adapters.kuka.episodes import generate_episode  # noqa: E402
+from adapters.kuka.psi import read_plan  # noqa: E402
+from adapters.kuka.task import KukaTask  # noqa: E402
+from adapters.kuka.world import KukaWorld  # noqa: E402
+from compile_bench import RESULTS, invocation, machine  # noqa: E402
+from film_pip.config import load_config  # noqa: E402
+from film_pip.planners import build_planner  # noqa: E402
+
+SENTENCE = re.compile(r"Stack (\w+) cube (below|on top of) (\w+) cube")
+
+
+def opening(sentence: str) -> str:
+    m = SENTENCE.match(sentence)
+    if m is None:
+        raise ValueError(f"not a simple instruction: {sentence!r}")
+    return f"{'below' if m.group(2) == 'below' else 'on top of'}, {m.group(1)} first"
+
+
+def role_of_move(task: KukaTask, top: str, support: str | None) -> str:
+    t1, b1 = task.build_order[0]
+    roles = {t1: "t1", b1: "b1"}
+    for k, (t, b) in enumerate(task.build_order[1:], start=2):
+        roles.setdefault(t, f"t{k}")
+        roles.setdefault(b, f"b{k}")
+    if (top, support) == (t1, b1):
+        return "right"
+    return f"{roles[top]} > {'table' if support is None else roles[support]}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--task", choices=["stack", "rearrange"], default="rearrange")
+    ap.add_argument("--n", type=int, default=800, help="fresh episodes")
+    ap.add_argument("--seed", type=int, default=900)
+    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("overrides", nargs="*", help="config overrides, e.g. planner.checkpoint=DIR")
+    args = ap.parse_args()
+    cfg = load_config(ROOT / f"configs/kuka-{args.task}.yaml", ["world.mode=multi", *args.overrides])
+    world, planner = KukaWorld(cfg.world), build_planner(cfg.planner)
+    scenes = []
+    for i in range(args.n):  # one physics scene: each task's blocks are read before the next reset
+        task = KukaTask(generate_episode(args.task, "multi", i, args.seed), world.scene, cfg.world.expert_order)
+        scenes.append((task, task.blocks(), world.request(task)))
+    counts: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
+    for k in range(0, len(scenes), args.batch):
+        batch = scenes[k:k + args.batch]
+        for plan, (task, blocks, _) in zip(planner.plan_batch([r for *_, r in batch]), batch):
+            top, place = read_plan(plan.path_map, plan.goal_map, blocks)
+            support = block_at({n: v for n, v in blocks.items() if n != top}, place)
+            counts[opening(task.episode.instructions[0])][role_of_move(task, top, support)] += 1
+    rows = {o: {"episodes": sum(c.values()), "right_pct": round(100 * c["right"] / sum(c.values()), 1),
+                "moves": dict(c.most_common())} for o, c in sorted(counts.items())}
+    result = {"command": invocation(), "machine": machine(), "task": args.task, "episodes": args.n,
+              "seed": args.seed, "checkpoint": cfg.planner.checkpoint, "rows": rows}
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / f"kuka-first-move-{args.task}.json").write_text(json.dumps(result, indent=1) + "\n")
+    for o, r in rows.items():
+        print(f"{o:24s} {r['right_pct']:5.1f} % right of {r['episodes']:3d}  {r['moves']}")
+
+
+if __name__ == "__main__":
+    main()
