@@ -152,6 +152,11 @@ class PIPModelSection(StrictModel):
         False, description="subtract the mean label embedding of the training vocabulary (kept in the "
         "checkpoint) before scaling: 'red cube' and 'green cube' share most of a sentence embedding"
     )
+    sentence_tokens: bool = Field(
+        False, description="encode each sentence of an instruction on its own and join their tokens: a "
+        "sentence's words then carry no context from the others (one constraint per sentence stays one "
+        "reading), and the order of the sentences is no longer in what the planner reads"
+    )
     objective: Literal["diffusion", "regression"] = Field(
         "diffusion", description="'regression' = the BC baseline: the same network maps the canvas and the "
         "instruction to the plan in one pass, from no noise (needs prediction_type: sample)"

@@ -344,3 +344,24 @@ def test_instruction_dropout_trains_on_the_empty_instruction(tiny_model_cfg, one
     seen.clear()
     diffusion_loss(pipe, tiny_data, idx, torch.Generator().manual_seed(0), 4.0, cpu, instruction_dropout=0.5)
     assert 4 <= seen.count(UNCONDITIONAL) <= 28 and len(seen) == 32
+
+
+def test_sentence_tokens_encode_each_sentence_alone(tiny_model_cfg, minilm_encoder, tiny_data):
+    """With ``model.sentence_tokens`` a two-sentence instruction's tokens are each sentence's own
+    tokens, joined: the second sentence's colour no longer carries the first one's context."""
+    from film_pip.models.pipeline_pip import split_sentences
+
+    text = "Stack yellow cube below red cube. Stack blue cube on top of green cube."
+    assert split_sentences(text) == ["Stack yellow cube below red cube.", "Stack blue cube on top of green cube."]
+    joint = _pipe(tiny_model_cfg, minilm_encoder, tiny_data)
+    alone = _pipe(tiny_model_cfg.model_copy(update={"sentence_tokens": True}), minilm_encoder, tiny_data)
+    (t, m), (a, am) = joint.encode_instructions([text]), alone.encode_instructions([text, "Go."])
+    first, fm = alone.encode_instructions(["Stack yellow cube below red cube."])
+    second, sm = alone.encode_instructions(["Stack blue cube on top of green cube."])
+    n1, n2 = int(fm.sum()), int(sm.sum())
+    assert int(am[0].sum()) == n1 + n2 == int(m.sum()) + 2  # each sentence has its own [CLS] ... [SEP]
+    torch.testing.assert_close(a[0, :n1], first[0, :n1])
+    torch.testing.assert_close(a[0, n1:n1 + n2], second[0, :n2])
+    assert not am[0, n1 + n2:].any() and int(am[1].sum()) == int(joint.encode_instructions(["Go."])[1].sum())
+    # in the joint encoding the second sentence's words differ: they attend to the first sentence
+    assert (t[0, n1 - 1:n1 - 1 + n2 - 1] - a[0, n1 + 1:n1 + n2]).abs().max() > 1e-2

@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import inspect
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +39,12 @@ OPTIONAL_COMPONENTS = {"map_encoder": MapVectorEncoder, "canvas_projection": Can
 
 
 UNCONDITIONAL = ""  # the instruction of classifier-free guidance's unconditional plan
+SENTENCE_END = re.compile(r"(?<=[.!?])\s+")
+
+
+def split_sentences(text: str) -> list[str]:
+    """``model.sentence_tokens``: the sentences of an instruction, split after . ! or ? and a space."""
+    return [s for s in SENTENCE_END.split(text.strip()) if s] or [text]
 
 
 def make_scheduler(model_cfg: PIPModelSection) -> DDIMScheduler:
@@ -78,6 +85,7 @@ class PIPPipeline:
             canvas_scale = model_cfg.canvas_scale or 1.0 / float(centred.pow(2).mean().sqrt())
         self.canvas_scale = float(canvas_scale)
         self._instructions: dict[str, torch.Tensor] = {}
+        self._pieces: dict[str, torch.Tensor] = {}  # what the text encoder was run on: texts or sentences
         self.plan_channels = plan_channels(model_cfg)
 
     # -- construction ------------------------------------------------------------------------
@@ -137,13 +145,18 @@ class PIPPipeline:
         return table[label_ids].permute(0, 3, 1, 2).contiguous()
 
     def encode_instructions(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B, L, D) token embeddings and (B, L) mask; each distinct text is encoded once."""
-        missing = [t for t in dict.fromkeys(texts) if t not in self._instructions]
+        """(B, L, D) token embeddings and (B, L) mask; each distinct text (with ``model.sentence_tokens``,
+        each distinct sentence) is encoded once."""
+        split = self.model_cfg.sentence_tokens
+        pieces = {t: split_sentences(t) if split else [t] for t in dict.fromkeys(texts) if t not in self._instructions}
+        missing = [p for p in dict.fromkeys(p for ps in pieces.values() for p in ps) if p not in self._pieces]
         for start in range(0, len(missing), 256):
             chunk = missing[start: start + 256]
             emb, mask = self.text_encoder.embed_text(chunk)
             for t, e, m in zip(chunk, emb, mask):
-                self._instructions[t] = e[m].to(torch.float16)
+                self._pieces[t] = e[m].to(torch.float16)
+        for t, ps in pieces.items():
+            self._instructions[t] = torch.cat([self._pieces[p] for p in ps])
         length = max(self._instructions[t].shape[0] for t in texts)
         out = torch.zeros(len(texts), length, self.text_encoder.token_dim)
         mask = torch.zeros(len(texts), length, dtype=torch.bool)
