@@ -6,7 +6,8 @@
 Each fresh episode's opening scene is painted once, in batches, and read as psi reads it (no physics).
 The move is sorted by the roles of its two cubes: t1 / b1 the top and bottom of the constraint the
 expert does first, t2 / b2 another constraint's ("right" is t1 onto b1, "table" a cube set down on
-the plane). The rows are the first sentence's template and its first colour. The figures go to
+the plane). The rows are the first sentence's template and its first colour. Beside them: how close
+the text encoder's raw states of t1 and b2 are in a "below" opening, by its first colour. The figures go to
 ``benchmarks/results/kuka-first-move-<task>.json``.
 """
 
@@ -24,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from adapters.kuka.canvas import block_at  # noqa: E402
-from adapters.kuka.episodes import generate_episode  # noqa: E402
+from adapters.kuka.episodes import COLOURS, generate_episode  # noqa: E402
 from adapters.kuka.psi import read_plan  # noqa: E402
 from adapters.kuka.task import KukaTask  # noqa: E402
 from adapters.kuka.world import KukaWorld  # noqa: E402
@@ -53,6 +54,26 @@ def role_of_move(task: KukaTask, top: str, support: str | None) -> str:
     return f"{roles[top]} > {'table' if support is None else roles[support]}"
 
 
+def token_cosines(encoder) -> dict[str, float]:
+    """Per first-named (bottom) colour b1 of "Stack b1 cube below t1 cube. Stack t2 cube on top of b2
+    cube.": the mean cosine between the encoder's raw states of t1 and b2, over every colour choice."""
+    import itertools
+
+    import torch.nn.functional as F
+
+    out = {}
+    for b1 in COLOURS:
+        cos = []
+        for t1, t2, b2 in itertools.permutations([c for c in COLOURS if c != b1]):
+            text = f"Stack {b1} cube below {t1} cube. Stack {t2} cube on top of {b2} cube."
+            words = encoder.tokenizer.tokenize(text)
+            states, _ = encoder.embed_text([text])
+            i, j = words.index(t1) + 1, words.index(b2) + 1  # + 1: the [CLS] token
+            cos.append(F.cosine_similarity(states[0, i], states[0, j], dim=0).item())
+        out[b1] = round(sum(cos) / len(cos), 3)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--task", choices=["stack", "rearrange"], default="rearrange")
@@ -76,12 +97,15 @@ def main() -> None:
             counts[opening(task.episode.instructions[0])][role_of_move(task, top, support)] += 1
     rows = {o: {"episodes": sum(c.values()), "right_pct": round(100 * c["right"] / sum(c.values()), 1),
                 "moves": dict(c.most_common())} for o, c in sorted(counts.items())}
+    cosines = token_cosines(planner.pipeline.text_encoder) if hasattr(planner.pipeline.text_encoder, "tokenizer") else None
     result = {"command": invocation(), "machine": machine(), "task": args.task, "episodes": args.n,
-              "seed": args.seed, "checkpoint": cfg.planner.checkpoint, "rows": rows}
+              "seed": args.seed, "checkpoint": cfg.planner.checkpoint, "rows": rows,
+              "token_cosine_t1_b2_by_b1": cosines}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"kuka-first-move-{args.task}.json").write_text(json.dumps(result, indent=1) + "\n")
     for o, r in rows.items():
         print(f"{o:24s} {r['right_pct']:5.1f} % right of {r['episodes']:3d}  {r['moves']}")
+    print("raw token cosine of t1 and b2 after 'Stack b1 cube below t1 cube. ...', by b1:", cosines)
 
 
 if __name__ == "__main__":
