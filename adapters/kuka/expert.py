@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from adapters.kuka.canvas import CELL_M, X0, Y0, block_at, cell_of
+from adapters.kuka.canvas import CELL_M, SIZE, X0, Y0, block_at, cell_of
 from adapters.kuka.episodes import CUBE, MIN_SEPARATION, X_RANGE, Y_RANGE
 from adapters.kuka.metric import holds
 
@@ -59,8 +59,8 @@ def table_spot(blocks: Blocks, name: str) -> tuple[float, float]:
     """Where ``name`` goes down on the table: the corner of four canvas cells (so the cube covers 2 x 2
     of them, as anywhere else) inside the workspace, at least the episodes' block spacing from every
     other cube, nearest to where ``name`` is now; the roomiest such corner if none is that far."""
-    rows = np.arange(1, 24)
-    xs, ys = X0 + rows * CELL_M, Y0 + rows * CELL_M
+    corners = np.arange(1, SIZE)  # between cells k - 1 and k
+    xs, ys = X0 + corners * CELL_M, Y0 + corners * CELL_M
     eps = 1e-9
     gx, gy = np.meshgrid(xs[(xs >= X_RANGE[0] - eps) & (xs <= X_RANGE[1] + eps)],
                          ys[(ys >= Y_RANGE[0] - eps) & (ys <= Y_RANGE[1] + eps)], indexing="ij")
@@ -71,4 +71,3 @@ def table_spot(blocks: Blocks, name: str) -> tuple[float, float]:
     score = np.where(room >= MIN_SEPARATION, -away, room - 1e3)
     k = np.unravel_index(int(np.argmax(score)), score.shape)
     return float(gx[k]), float(gy[k])
-
