@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from adapters.kuka.canvas import CELL_M, SIZE, X0, Y0, block_at, cell_of
-from adapters.kuka.episodes import CUBE, MIN_SEPARATION, X_RANGE, Y_RANGE
+from adapters.kuka.canvas import CELL_M, SIZE, X0, Y0, block_at, cell_of, level_of
+from adapters.kuka.episodes import MIN_SEPARATION, X_RANGE, Y_RANGE
 from adapters.kuka.metric import holds
 
 Blocks = dict[str, tuple[float, float, float]]
@@ -23,15 +23,11 @@ def is_clear(blocks: Blocks, name: str) -> bool:
     return block_at(blocks, cell_of(*blocks[name][:2])) == name
 
 
-def _on_table(blocks: Blocks, name: str) -> bool:
-    return blocks[name][2] < CUBE
-
-
 def is_settled(build_order: list[tuple[str, str]], blocks: Blocks, name: str) -> bool:
     """``name`` rests where the constraints want it, and so does everything under it."""
     support = dict(build_order).get(name, TABLE)
     if support is TABLE:
-        return _on_table(blocks, name)
+        return level_of(blocks[name][2]) == 0
     return holds(blocks[name], blocks[support]) and is_settled(build_order, blocks, support)
 
 
@@ -50,7 +46,7 @@ def next_move(build_order: list[tuple[str, str]], blocks: Blocks) -> tuple[str, 
             return top, bottom
     names = list(dict.fromkeys(n for pair in build_order for n in pair))
     for name in names:
-        if is_clear(blocks, name) and not _on_table(blocks, name) and not is_settled(build_order, blocks, name):
+        if is_clear(blocks, name) and level_of(blocks[name][2]) > 0 and not is_settled(build_order, blocks, name):
             return name, TABLE
     return open_pairs[0]
 

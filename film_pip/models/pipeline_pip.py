@@ -156,7 +156,7 @@ class PIPPipeline:
             for t, e, m in zip(chunk, emb, mask):
                 self._pieces[t] = e[m].to(torch.float16)
         for t, ps in pieces.items():
-            self._instructions[t] = torch.cat([self._pieces[p] for p in ps])
+            self._instructions[t] = self._pieces[ps[0]] if len(ps) == 1 else torch.cat([self._pieces[p] for p in ps])
         length = max(self._instructions[t].shape[0] for t in texts)
         out = torch.zeros(len(texts), length, self.text_encoder.token_dim)
         mask = torch.zeros(len(texts), length, dtype=torch.bool)
