@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from adapters.kuka.canvas import block_at  # noqa: E402
+from adapters.kuka.canvas import support_at  # noqa: E402
 from adapters.kuka.episodes import COLOURS, generate_episode  # noqa: E402
 from adapters.kuka.psi import read_plan  # noqa: E402
 from adapters.kuka.task import KukaTask  # noqa: E402
@@ -40,7 +40,7 @@ def opening(sentence: str) -> str:
     m = SENTENCE.match(sentence)
     if m is None:
         raise ValueError(f"not a simple instruction: {sentence!r}")
-    return f"{'below' if m.group(2) == 'below' else 'on top of'}, {m.group(1)} first"
+    return f"{m.group(2)}, {m.group(1)} first"
 
 
 def role_of_move(task: KukaTask, top: str, support: str | None) -> str:
@@ -93,7 +93,7 @@ def main() -> None:
         batch = scenes[k:k + args.batch]
         for plan, (task, blocks, _) in zip(planner.plan_batch([r for *_, r in batch]), batch):
             top, place = read_plan(plan.path_map, plan.goal_map, blocks)
-            support = block_at({n: v for n, v in blocks.items() if n != top}, place)
+            support = support_at(blocks, top, place)
             counts[opening(task.episode.instructions[0])][role_of_move(task, top, support)] += 1
     rows = {o: {"episodes": sum(c.values()), "right_pct": round(100 * c["right"] / sum(c.values()), 1),
                 "moves": dict(c.most_common())} for o, c in sorted(counts.items())}

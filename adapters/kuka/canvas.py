@@ -53,6 +53,11 @@ def block_at(blocks: dict[str, tuple[float, float, float]], cell: Cell, radius_c
     return max(near)[2] if near else None
 
 
+def support_at(blocks: dict[str, tuple[float, float, float]], moving: str, cell: Cell) -> str | None:
+    """The cube that ``moving`` would be set on at ``cell``: the topmost other one there, if any."""
+    return block_at({n: v for n, v in blocks.items() if n != moving}, cell)
+
+
 FREE = "free"
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from adapters.kuka.canvas import Cell, block_at, cell_of, level_of, table_cell, table_corner
+from adapters.kuka.canvas import Cell, block_at, cell_of, level_of, support_at, table_cell, table_corner
 from adapters.kuka.episodes import KukaEpisode
 from adapters.kuka.expert import TABLE, next_move, table_spot
 from adapters.kuka.metric import holds as pair_holds
@@ -79,10 +79,9 @@ class KukaTask:
         name = block_at(blocks, pick)
         record = MoveRecord(tuple(pick), tuple(place), name)
         if name is not None:
-            others = {n: v for n, v in blocks.items() if n != name}
-            support = block_at(others, place)
+            support = support_at(blocks, name, place)
             if support is not None:  # psi lines the cube up with the one it goes on
-                target_xy, height = others[support][:2], level_of(others[support][2]) + 1
+                target_xy, height = blocks[support][:2], level_of(blocks[support][2]) + 1
             else:
                 target_xy, height = table_corner(place), 0
             record.waypoints = pick_and_place(blocks[name], target_xy, height)
