@@ -1,6 +1,6 @@
 """Which first move does a Kuka planner paint, by how the first sentence opens? (multi mode)
 
-    python benchmarks/kuka_first_move.py                       # kuka-si on multi rearrange
+    python benchmarks/kuka_first_move.py                       # the shipped SI planner (kuka-si-ft2) on multi rearrange
     python benchmarks/kuka_first_move.py --task stack planner.checkpoint=runs/X/final
 
 Each fresh episode's opening scene is painted once, in batches, and read as psi reads it (no physics).
@@ -80,6 +80,8 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=800, help="fresh episodes")
     ap.add_argument("--seed", type=int, default=900)
     ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--output", type=Path, default=None,
+                    help="where the table goes (default benchmarks/results/kuka-first-move-TASK.json)")
     ap.add_argument("overrides", nargs="*", help="config overrides, e.g. planner.checkpoint=DIR")
     args = ap.parse_args()
     cfg = load_config(ROOT / f"configs/kuka-{args.task}.yaml", ["world.mode=multi", *args.overrides])
@@ -101,8 +103,9 @@ def main() -> None:
     result = {"command": invocation(), "machine": machine(), "task": args.task, "episodes": args.n,
               "seed": args.seed, "checkpoint": cfg.planner.checkpoint, "rows": rows,
               "token_cosine_t1_b2_by_b1": cosines}
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / f"kuka-first-move-{args.task}.json").write_text(json.dumps(result, indent=1) + "\n")
+    out = args.output or RESULTS / f"kuka-first-move-{args.task}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=1) + "\n")
     for o, r in rows.items():
         print(f"{o:24s} {r['right_pct']:5.1f} % right of {r['episodes']:3d}  {r['moves']}")
     print("raw token cosine of t1 and b2 after 'Stack b1 cube below t1 cube. ...', by b1:", cosines)

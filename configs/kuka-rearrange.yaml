@@ -1,6 +1,7 @@
 # Kuka block rearrangement (DESIGN.md 6.2, paper Table 3) with PIP on simple instructions ("SI").
 # Evaluate: film-pip eval configs/kuka-stack.yaml --episodes E.jsonl --output R.jsonl
-# Train the shipped kuka-si checkpoint (both tasks, both modes): film-pip train configs/kuka-stack.yaml
+# Train kuka-si, the base (both tasks, both modes): film-pip train configs/kuka-stack.yaml; the shipped
+# kuka-si-ft2 it evaluates is kuka-si fine-tuned twice, by configs/kuka-si-ft1.yaml and kuka-si-ft2.yaml
 world:
   type: kuka
   task: rearrange
@@ -11,7 +12,7 @@ world:
   expert_order: listed
 planner:
   type: pip
-  checkpoint: builtin:kuka-si
+  checkpoint: builtin:kuka-si-ft2
   num_inference_steps: 5
   scheduler: ddim
 text_encoder:

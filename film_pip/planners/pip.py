@@ -40,9 +40,10 @@ class PIPConfig(TypedConfig):
 def resolve_checkpoint(spec: str) -> Path:
     path = BUILTIN_DIR / spec.split(":", 1)[1] if spec.startswith("builtin:") else Path(spec)
     if not (path / "planner_config.json").is_file():
+        shipped = ", ".join(f"builtin:{d.parent.name}" for d in sorted(BUILTIN_DIR.glob("*/planner_config.json")))
         raise FileNotFoundError(
             f"planner.checkpoint={spec!r}: no PIP checkpoint at {path}; train one with "
-            "`film-pip train CONFIG` or name a shipped one (builtin:compile-mo1g, builtin:compile-p-mo2g, builtin:alfred-nav, builtin:alfred-nav-instruction)"
+            f"`film-pip train CONFIG` or name a shipped one ({shipped})"
         )
     return path
 
