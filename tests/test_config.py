@@ -70,3 +70,14 @@ def test_dumped_config_keeps_every_typed_section(path, tmp_path):
     for section in ("world", "planner", "text_encoder"):
         assert getattr(again, section).model_dump() == getattr(cfg, section).model_dump(), section
     assert again.model_dump(serialize_as_any=True) == cfg.model_dump(serialize_as_any=True)
+
+
+def test_base_is_read_first_and_overridden_key_by_key(tmp_path):
+    (tmp_path / "parent.yaml").write_text((CONFIGS_DIR / "compile-mo1g.yaml").read_text())
+    (tmp_path / "child.yaml").write_text("base: parent.yaml\ntrain:\n  max_steps: 7\n")
+    parent, child = load_config(tmp_path / "parent.yaml"), load_config(tmp_path / "child.yaml")
+    assert child.train.max_steps == 7 != parent.train.max_steps
+    assert child.train.learning_rate == parent.train.learning_rate and child.model == parent.model
+    (tmp_path / "orphan.yaml").write_text("base: missing.yaml\n")
+    with pytest.raises(ConfigError, match="config file not found: .*missing.yaml"):
+        load_config(tmp_path / "orphan.yaml")
