@@ -121,7 +121,7 @@ def main() -> None:
     s.add_argument("--rows", nargs="*", default=None)
     s.add_argument("--fresh", action="store_true", help="discard a cell's earlier results instead of resuming")
     s.add_argument("--si-checkpoint", default=None,
-                   help="a run's checkpoint for the SI and CI rows instead of the configs' (builtin:kuka-si-ft2)")
+                   help="a run's checkpoint for the SI and CI rows instead of the configs' (builtin:kuka-si-ft3)")
     s = sub.add_parser("gif")
     s.add_argument("--seed", type=int, default=DEFAULT_SEED)
     s.add_argument("--index", type=int, default=0, help="which episode of the multi-stack file")

@@ -1,4 +1,4 @@
-# kuka-si-ft2, the shipped SI planner (configs/kuka-stack.yaml and kuka-rearrange.yaml evaluate it):
+# kuka-si-ft2, the second of three fine-tuning rounds (the third, configs/kuka-si-ft3.yaml, is shipped):
 # kuka-si-ft1 (configs/kuka-si-ft1.yaml) fine-tuned again on 12000 fresh episodes (data seed 3).
 # Train: film-pip train configs/kuka-si-ft2.yaml  (32 min on 2 CPU cores). Over three seeds of 100
 # multi-mode episodes it satisfies 98.7 % of the rearrange constraints (kuka-si-ft1 96.8, kuka-si 93.3)

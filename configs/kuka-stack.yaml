@@ -1,7 +1,8 @@
 # Kuka block stacking (DESIGN.md 6.2, paper Table 3) with PIP on simple instructions ("SI").
 # Evaluate: film-pip eval configs/kuka-stack.yaml --episodes E.jsonl --output R.jsonl
 # Train kuka-si, the base (both tasks, both modes): film-pip train configs/kuka-stack.yaml; the shipped
-# kuka-si-ft2 it evaluates is kuka-si fine-tuned twice, by configs/kuka-si-ft1.yaml and kuka-si-ft2.yaml
+# kuka-si-ft3 it evaluates is kuka-si fine-tuned three times, by configs/kuka-si-ft1.yaml, kuka-si-ft2.yaml
+# and kuka-si-ft3.yaml
 world:
   type: kuka
   task: stack
@@ -12,7 +13,7 @@ world:
   expert_order: listed
 planner:
   type: pip
-  checkpoint: builtin:kuka-si-ft2
+  checkpoint: builtin:kuka-si-ft3
   num_inference_steps: 5
   scheduler: ddim
 text_encoder:

@@ -341,3 +341,25 @@ def test_recovery_states_lead_back_from_one_wrong_move():
         assert satisfied(order, after) == len(order)
         assert len(states) < 2 * len(order)
     assert tabled > 0
+
+
+def test_training_mix_follows_train_tasks_and_train_modes():
+    """Each mode of train_modes is drawn with every task of train_tasks, in turn; a name listed twice
+    is drawn twice as often."""
+    from adapters.kuka.training import training_set
+    from adapters.kuka.world import KukaWorld, KukaWorldConfig
+    from film_pip.config import DataConfig
+
+    def sentences_per_state(**mix) -> list[int]:
+        world = KukaWorld(KukaWorldConfig(**mix))
+        data = training_set(world, DataConfig(episodes=12, seed=3), log=lambda _: None, progress=False)
+        return [len(data.instructions[i].split(". ")) for i in data.instruction_ids]
+
+    # single mode shows one sentence per state; multi mode all of the episode's (2 or 3)
+    assert set(sentences_per_state(train_modes=["single"])) == {1}
+    assert min(sentences_per_state(train_modes=["multi"])) >= 2
+    mixed = sentences_per_state(train_tasks=["rearrange"], train_modes=["single", "multi", "multi"])
+    # 12 rearrange episodes of two constraints each (a state per constraint): 4 single, 8 multi
+    assert sorted(mixed) == [1] * 8 + [2] * 16
+    with pytest.raises(ValueError, match="train_modes"):
+        KukaWorldConfig(train_modes=[])

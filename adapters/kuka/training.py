@@ -24,9 +24,6 @@ from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import canonical_path
 from film_pip.types import SPECIAL_LABELS
 
-TASKS = ("stack", "rearrange")
-MODES = ("single", "multi")
-
 
 def _place(blocks: dict, top: str, bottom: str | None, rng: random.Random) -> None:
     """Set ``top`` on ``bottom`` as psi does, give or take a few millimetres; on the table spot the
@@ -118,7 +115,7 @@ def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:
     recovered = 0
     for i in tqdm(range(data.episodes), desc="kuka states", disable=not progress, dynamic_ncols=True):
         task = c.train_tasks[i % len(c.train_tasks)]
-        mode = MODES[(i // len(c.train_tasks)) % 2]
+        mode = c.train_modes[(i // len(c.train_tasks)) % len(c.train_modes)]
         ep = generate_episode(task, mode, i, data.seed, "simple")
         for blocks, visible, sentences, top, bottom in expert_states(ep, rng, c.instructions, c.expert_order):
             _add_state(builder, blocks, sentences, visible, top, bottom, c.instructions)

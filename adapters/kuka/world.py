@@ -37,8 +37,11 @@ class KukaWorldConfig(TypedConfig):
     expert_order: Literal["colour", "listed"] = Field(
         "colour", description="of two ready pairs (rearrange), which the expert and the training "
         "states take first: the top earlier in COLOURS, or the constraint listed first")
-    train_tasks: list[Literal["stack", "rearrange"]] = Field(["stack", "rearrange"],
+    train_tasks: list[Literal["stack", "rearrange"]] = Field(["stack", "rearrange"], min_length=1,
                                                              description="training: tasks drawn in turn")
+    train_modes: list[Literal["single", "multi"]] = Field(
+        ["single", "multi"], min_length=1, description="training: modes drawn in turn, each with every task "
+        "of train_tasks (a name listed twice is drawn twice as often)")
     plan_samples: int = Field(1, ge=1, description="plans drawn (in one batch) per pick-and-place; "
                               "the move most of them read wins, the earliest drawn on a tie")
 
