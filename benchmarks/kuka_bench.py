@@ -40,10 +40,14 @@ ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
     "PIP w/ CI": ("configs/kuka-{task}.yaml", [], "complex"),
     "expert": ("configs/kuka-{task}.yaml", ["planner.type=expert"], "simple"),
 }
-PAPER = {  # Table 3 of the paper: single stack, single rearrange, multi stack, multi rearrange
+# Table 3 of the paper as printed: single stack, single rearrange, multi stack, multi rearrange (None: not
+# reported). The paper quotes Diffuser's and Decision Diffuser's figures from their own papers (its [26], [27]).
+PAPER = {
     "BC (paper)": (4.0, 20.0, 0.0, 0.0),
-    "Diffuser (paper)": (58.7, 57.0, 45.6, 58.9),
-    "Decision Diffuser (paper)": (60.2, 67.0, 58.0, 65.5),
+    "CQL (paper)": (0.0, 5.0, 0.0, 0.0),
+    "Diffuser (paper, quoting Janner et al. 2022)": (45.6, 58.9, None, None),
+    "Decision Diffuser (paper, quoting Ajay et al. 2023)": (58.0, 62.7, 60.3, 67.2),
+    "PIP w/ one-hot (paper)": (97.05, 97.44, 96.94, 97.15),
     "PIP w/ SI (paper)": (99.5, 99.8, 98.38, 98.85),
     "PIP w/ CI (paper)": (98.7, 97.8, 97.33, 78.55),
 }
