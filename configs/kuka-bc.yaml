@@ -1,7 +1,8 @@
 # The BC baseline of Table 3 (issue 5): the same UNet, canvas and one-hot constraints as
 # kuka-stack-onehot.yaml, trained to regress the expert's plan in one pass (no diffusion).
 # Evaluate: film-pip eval configs/kuka-bc.yaml --episodes E.jsonl --output R.jsonl (world.task=rearrange for the other task)
-# Train the shipped kuka-bc checkpoint (both tasks, both modes): film-pip train configs/kuka-bc.yaml
+# Train kuka-bc, the base (both tasks, both modes): film-pip train configs/kuka-bc.yaml; the shipped
+# kuka-bc-ft1 it evaluates is kuka-bc fine-tuned by configs/kuka-bc-ft1.yaml, on the data kuka-onehot-ft1 saw
 world:
   type: kuka
   task: stack
@@ -9,7 +10,7 @@ world:
   instructions: onehot
 planner:
   type: pip
-  checkpoint: builtin:kuka-bc
+  checkpoint: builtin:kuka-bc-ft1
   num_inference_steps: 5
   scheduler: ddim
 text_encoder:

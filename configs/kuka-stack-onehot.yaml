@@ -1,6 +1,7 @@
 # Kuka block stacking (DESIGN.md 6.2, paper Table 3) with PIP on one-hot constraints.
 # Evaluate: film-pip eval configs/kuka-stack-onehot.yaml --episodes E.jsonl --output R.jsonl
-# Train the shipped kuka-onehot checkpoint (both tasks, both modes): film-pip train configs/kuka-stack-onehot.yaml
+# Train kuka-onehot, the base (both tasks, both modes): film-pip train configs/kuka-stack-onehot.yaml; the
+# shipped kuka-onehot-ft1 it evaluates is kuka-onehot fine-tuned by configs/kuka-onehot-ft1.yaml
 world:
   type: kuka
   task: stack
@@ -8,7 +9,7 @@ world:
   instructions: onehot
 planner:
   type: pip
-  checkpoint: builtin:kuka-onehot
+  checkpoint: builtin:kuka-onehot-ft1
   num_inference_steps: 5
   scheduler: ddim
 text_encoder:

@@ -9,6 +9,7 @@ import yaml
 from click.testing import CliRunner
 
 from film_pip.cli import main
+from film_pip.planners.pip import BUILTIN_DIR
 from tests.conftest import tiny_config_dict
 
 
@@ -80,7 +81,9 @@ def test_missing_checkpoint_is_a_clear_error(tmp_path):
     eps.write_text(CliRunner().invoke(main, ["episodes", "compile", "--n", "1", "--size", "8"]).output)
     res = CliRunner().invoke(main, ["eval", str(cfg), "--episodes", str(eps), "--output", str(tmp_path / "o.jsonl")])
     assert res.exit_code != 0 and "no PIP checkpoint" in res.output
-    assert "builtin:kuka-onehot, builtin:kuka-si" in res.output  # every shipped checkpoint is named
+    shipped = sorted(d.parent.name for d in BUILTIN_DIR.glob("*/planner_config.json"))
+    assert {"kuka-onehot", "kuka-si-ft3"} <= set(shipped)
+    assert ", ".join(f"builtin:{n}" for n in shipped) in res.output  # every shipped checkpoint is named
 
 
 def test_init_from_copies_weights_and_rejects_other_architectures(tmp_path):
