@@ -4,12 +4,15 @@
     python benchmarks/kuka_bench.py table3 --n 100 --rows expert  # one row
     python benchmarks/kuka_bench.py table3 --n 100 --seed 600 --rows 'PIP w/ SI'  # a second seed
     python benchmarks/kuka_bench.py gif --config configs/kuka-stack-onehot.yaml  # docs/kuka-multi-stack.gif
+    python benchmarks/kuka_bench.py recompute            # every cell again, from its per-episode files
+    python benchmarks/kuka_bench.py timing --n 40        # planning time per step: the language planner / templates
 
-Columns: single stack, single rearrange, multi stack, multi rearrange (DESIGN.md 6.2). Episodes
-are written once per column and seed (``benchmarks/episodes/kuka-*.jsonl``); the CI row uses the
-held-out paraphrases of the same episodes. Each cell's results are appended per episode (a killed
-run resumes) and the figures go to ``benchmarks/results/table3-kuka.json``; another seed than the
-default goes to its own ``table3-kuka-seed<S>.json``, which RESULTS shows as a second table.
+Columns: single stack, single rearrange, multi stack, multi rearrange. Episodes
+are written once per column and seed (``benchmarks/episodes/kuka-*.jsonl``, shipped); the CI rows use
+the held-out paraphrases of the same episodes. Each cell's results are appended per episode (a killed
+run resumes) to ``benchmarks/results/runs/kuka-*.jsonl`` (shipped), and the figures go to
+``benchmarks/results/table3-kuka.json``; another seed than the default goes to its own
+``table3-kuka-seed<S>.json``, which RESULTS shows as a second table.
 """
 
 from __future__ import annotations
@@ -37,7 +40,8 @@ ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
     "BC w/ one-hot": ("configs/kuka-bc.yaml", [], "simple"),
     "PIP w/ one-hot": ("configs/kuka-{task}-onehot.yaml", [], "simple"),
     "PIP w/ SI": ("configs/kuka-{task}.yaml", [], "simple"),
-    "PIP w/ CI": ("configs/kuka-{task}.yaml", [], "complex"),
+    "PIP w/ CI, paper protocol": ("configs/kuka-{task}-templates.yaml", [], "complex"),
+    "PIP w/ CI, grammar + MiniLM": ("configs/kuka-{task}.yaml", [], "complex"),
     "expert": ("configs/kuka-{task}.yaml", ["planner.type=expert"], "simple"),
 }
 # Table 3 of the paper as printed: single stack, single rearrange, multi stack, multi rearrange (None: not
@@ -71,7 +75,7 @@ def table3(args) -> None:
             continue
         for mode, task in COLUMNS:
             config = config_t.format(task=task)
-            if args.si_checkpoint and row in ("PIP w/ SI", "PIP w/ CI"):
+            if args.si_checkpoint and row in ("PIP w/ SI", "PIP w/ CI, grammar + MiniLM"):
                 overrides = [o for o in overrides if not o.startswith("planner.checkpoint=")] + [
                     f"planner.checkpoint={args.si_checkpoint}"]
             cfg = load_config(ROOT / config, overrides + [f"world.mode={mode}"])
@@ -105,6 +109,64 @@ def table3(args) -> None:
             name.write_text(json.dumps(data, indent=2))
 
 
+def recompute(args) -> None:
+    """Each cell of the Table 3 files again from its shipped per-episode results, beside the stored figure."""
+    from adapters.kuka.world import summarize
+
+    worst = 0.0
+    for name in sorted(RESULTS.glob("table3-kuka*.json")):
+        for row, cells in json.loads(name.read_text())["cells"].items():
+            for cell, stored in cells.items():
+                tag = stored["command"].rsplit("--output ", 1)[1].removesuffix(".jsonl")
+                res = RESULTS / "runs" / f"{tag}.jsonl"
+                if not res.is_file():
+                    print(f"{name.name}: {row}, {cell}: no per-episode file {res.relative_to(ROOT)}")
+                    continue
+                again = summarize(res, res.with_suffix(".metrics.jsonl"))
+                worst = max(worst, abs(again["satisfied_pct"] - stored["satisfied_pct"]))
+                print(f"{name.name}: {row}, {cell}: {again['satisfied_pct']:.2f} % of {again['episodes']} episodes "
+                      f"(stored {stored['satisfied_pct']:.2f})")
+    print(f"largest difference to the stored figures: {worst:.4f} pp")
+
+
+def timing(args) -> None:
+    """Planning time per pick-and-place: each config's planner on the same scenes, interleaved, in one run.
+
+    Every request is planned once untimed first (the instruction's text encoding is then cached, as it is
+    for every later step of an episode), then timed ``--repeats`` times per planner in turn."""
+    import statistics
+
+    import torch
+
+    eps = list(KukaWorld().read(episode_file("stack", "multi", "simple", args.n, args.seed)))
+    configs = [args.baseline, args.config]
+    planners = [build_planner(load_config(ROOT / c, ["world.mode=multi"]).planner) for c in configs]
+    world = KukaWorld(load_config(ROOT / args.config, ["world.mode=multi"]).world)
+    from adapters.kuka.task import KukaTask
+
+    requests = [world.request(KukaTask(ep, world.scene)) for ep in eps]
+    times: list[list[float]] = [[], []]
+    for req in requests:
+        for p in planners:
+            p.plan_batch([req])
+        for _ in range(args.repeats):
+            for k, p in enumerate(planners):
+                started = time.perf_counter()
+                p.plan_batch([req])
+                times[k].append(1000 * (time.perf_counter() - started))
+    rows = {}
+    for c, t in zip(configs, times):
+        rows[c] = {"median_ms_per_step": statistics.median(t), "mean_ms_per_step": statistics.fmean(t), "plans": len(t)}
+    base = rows[args.baseline]
+    for r in rows.values():
+        r["ratio_median"] = r["median_ms_per_step"] / base["median_ms_per_step"]
+        r["ratio_mean"] = r["mean_ms_per_step"] / base["mean_ms_per_step"]
+    out = {"command": invocation(), "machine": machine(), "date": time.strftime("%Y-%m-%d"),
+           "threads": torch.get_num_threads(), "baseline": args.baseline, "episodes": args.n, "rows": rows}
+    (RESULTS / "kuka-timing.json").write_text(json.dumps(out, indent=2))
+    print(json.dumps(rows, indent=1))
+
+
 def gif(args) -> None:
     """Film one multi-stack episode of the benchmark file with a shipped planner."""
     from adapters.kuka.render import episode_gif
@@ -126,6 +188,13 @@ def main() -> None:
     s.add_argument("--fresh", action="store_true", help="discard a cell's earlier results instead of resuming")
     s.add_argument("--si-checkpoint", default=None,
                    help="a run's checkpoint for the SI and CI rows instead of the configs' (builtin:kuka-si-ft3)")
+    sub.add_parser("recompute")
+    s = sub.add_parser("timing")
+    s.add_argument("--n", type=int, default=40, help="multi-stack scenes, each planned --repeats times per planner")
+    s.add_argument("--seed", type=int, default=DEFAULT_SEED)
+    s.add_argument("--repeats", type=int, default=3)
+    s.add_argument("--baseline", default="configs/kuka-stack-templates.yaml")
+    s.add_argument("--config", default="configs/kuka-stack.yaml")
     s = sub.add_parser("gif")
     s.add_argument("--seed", type=int, default=DEFAULT_SEED)
     s.add_argument("--index", type=int, default=0, help="which episode of the multi-stack file")
@@ -134,7 +203,7 @@ def main() -> None:
     import torch
 
     torch.set_num_threads(1)
-    {"table3": table3, "gif": gif}[args.cmd](args)
+    {"table3": table3, "gif": gif, "recompute": recompute, "timing": timing}[args.cmd](args)
 
 
 if __name__ == "__main__":

@@ -156,17 +156,24 @@ def kuka_table() -> list[str]:
         out += [f"| {row} | " + " | ".join(_fmt(cells.get(c, {}).get("satisfied_pct")) for c in columns) + " |"
                 for row, cells in other["cells"].items()]
         out.append("")
-    if probe := _load("kuka-text-probe"):
-        out += ["### What the text encoder offers the CI row", "",
-                f"Command: `{probe['command']}` · machine: {probe['machine']} · encoder: {probe['encoder']}. "
-                "Fitted on the 24 simple-instruction sentences, scored on the 240 held-out paraphrases "
-                "(50 % is chance).", "",
-                "| probe | SI (fit) | CI | CI, top-first templates | CI, bottom-first templates |",
-                "|---|---|---|---|---|",
-                f"| role of each colour token (logistic) | {probe['role_probe_si_fit']} | {probe['role_probe_ci']} | "
-                f"{probe['role_probe_ci_on_top_templates']} | {probe['role_probe_ci_below_templates']} |",
-                f"| nearest SI sentence (pooled) | | {probe['nearest_si_sentence_ci']} | | |",
-                f"| nearer template, colours as X / Y | | {probe['template_retrieval_ci']} | | |", ""]
+    probes = [json.loads(p.read_text()) for p in sorted(RESULTS.glob("kuka-text-probe-*.json"))]
+    if probes:
+        out += ["### What the text encoder offers the CI rows", "",
+                "`python benchmarks/kuka_text_probe.py [text_encoder.type=ENCODER]`. Role of each colour token (is "
+                "it the top cube?), fitted on the 24 simple-instruction sentences (SI) or on 6000 sentences of the "
+                "training grammar, scored on the 240 CI sentences and on the 192 dev paraphrases (where settings are "
+                "chosen; never a reported figure). Logistic: a linear read-out of one token's state; reader: the "
+                "planner's two-layer text reader over all the token states. 50 % is chance.", "",
+                "| encoder | logistic, SI fit -> CI | nearest SI sentence -> CI | logistic, grammar -> CI / dev | "
+                "reader, grammar -> CI / dev | machine |", "|---|---|---|---|---|---|"]
+        for pr in probes:
+            grammar = (f"{pr['role_probe_grammar_ci']} / {pr['role_probe_grammar_dev']}"
+                       if "role_probe_grammar_ci" in pr else "–")
+            reader = (f"{pr['reader_probe_grammar_ci']} / {pr['reader_probe_grammar_dev']}"
+                      if "reader_probe_grammar_ci" in pr else "–")
+            out.append(f"| {pr['encoder']} | {pr['role_probe_ci']} | {pr['nearest_si_sentence_ci']} | {grammar} | "
+                       f"{reader} | {pr['machine']} |")
+        out.append("")
     return out
 
 

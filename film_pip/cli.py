@@ -164,14 +164,29 @@ def episodes_alfred(split: str, alfred_root: str | None, limit: int | None) -> N
 @click.option("--mode", type=click.Choice(["single", "multi"]), required=True)
 @click.option("--n", "n", type=int, default=100)
 @click.option("--seed", type=int, default=0)
-@click.option("--instructions", type=click.Choice(["simple", "complex"]), default="simple",
-              help="simple: the two trained templates; complex: the held-out paraphrases (CI)")
-def episodes_kuka(task: str, mode: str, n: int, seed: int, instructions: str) -> None:
-    """Kuka block stacking / rearrangement episodes (DESIGN.md 6.2)."""
-    from adapters.kuka.episodes import generate_episode
+@click.option("--instructions", type=click.Choice(["simple", "complex", "dev", "grammar"]), default="simple",
+              help="simple: the two trained templates; complex: the held-out paraphrases (CI); dev: the "
+                   "paraphrases settings are chosen on; grammar: the training grammar")
+@click.option("--templates", "templates_file", type=click.Path(exists=True, dir_okay=False), default=None,
+              help="your own phrasings instead: one template a line with {top} and {bottom}, drawn at random")
+def episodes_kuka(task: str, mode: str, n: int, seed: int, instructions: str, templates_file: str | None) -> None:
+    """Kuka block stacking / rearrangement episodes."""
+    import dataclasses
+    import random
 
+    from adapters.kuka.episodes import EpisodeError, generate_episode, read_templates
+
+    try:
+        templates = read_templates(templates_file) if templates_file else None
+    except EpisodeError as err:
+        raise click.ClickException(str(err)) from None
+    rng = random.Random(f"templates-{seed}")
     for i in range(n):
-        click.echo(generate_episode(task, mode, i, seed, instructions).line())
+        ep = generate_episode(task, mode, i, seed, instructions)
+        if templates:
+            said = [rng.choice(templates).format(top=t, bottom=b) for t, b in ep.constraints]
+            ep = dataclasses.replace(ep, instructions=[s[0].upper() + s[1:] for s in said])
+        click.echo(ep.line())
 
 
 @main.command()

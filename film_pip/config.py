@@ -75,6 +75,10 @@ class DataConfig(StrictModel):
         "there (counters on-the-fly drift)")
     max_detour: int = Field(4, ge=1, description="longest random detour of an off-path state")
     phrasings: Literal["train", "heldout", "canonical"] = "train"
+    instruction_grammar: float = Field(
+        0.0, ge=0.0, le=1.0, description="share of the training sentences drawn from the world's instruction "
+        "grammar (synonyms, both argument orders, commands, statements, questions, fillers) instead of its "
+        "templates; no sentence of an evaluation set is ever drawn (Kuka)")
 
 
 class TrainConfig(StrictModel):
@@ -97,6 +101,10 @@ class TrainConfig(StrictModel):
         1.0, gt=0, description="how much more often the biased timesteps are drawn")
     timestep_bias_portion: float = Field(
         0.25, gt=0, le=1, description="the share of the timesteps that timestep_bias favours")
+    reader_pretrain_steps: int = Field(
+        0, ge=0, description="first train the text reader alone this many steps to tell, token by token, the "
+        "words whose role the world labelled (Kuka: which colour is the top cube), from its own constraint; "
+        "then the planner trains as usual, reader included (needs model.text_reader_layers)")
     regression_warmup_steps: int = Field(
         0, ge=0, description="train the first N steps with the regression objective (the plan from zeros at "
         "the noisiest timestep), then diffusion: the network learns to read the instruction first")
@@ -165,6 +173,13 @@ class PIPModelSection(StrictModel):
         False, description="also scale and shift every ResNet block by the instruction's mean token "
         "(diffusers' projection class embedding with scale_shift): a multiplicative path that binds roles"
     )
+    text_reader_layers: int = Field(
+        0, ge=0, description="a small trained transformer over the frozen encoder's token states, before the "
+        "cross-attention: which cube is the top one depends on words around it ('under', 'supports'), and "
+        "no single token state of MiniLM or MPNet says so (benchmarks/kuka_text_probe.py); 0 = none"
+    )
+    text_reader_width: int = Field(128, ge=8, description="width of the text reader's tokens (the UNet's cross-attention width)")
+    text_reader_heads: int = Field(4, ge=1)
 
     @model_validator(mode="after")
     def _regression_predicts_the_plan(self) -> "PIPModelSection":

@@ -22,6 +22,9 @@ class PlanDataset:
     instructions: list[str]
     path: np.ndarray             # (N, H, W) uint8, 1 on the expert's remaining path
     goal: np.ndarray             # (N, H, W) float16 in [0, 1]: one-hot target or belief blob
+    # per distinct instruction, where the world knows them: [start, end, role] character spans of the
+    # words whose role in the plan is known (Kuka: 1 on the top cube's colour word, 0 on the bottom's)
+    instruction_roles: list[list[list[float]]] | None = None
 
     def __len__(self) -> int:
         return int(self.labels.shape[0])
@@ -36,7 +39,8 @@ class PlanDataset:
         save_file({"labels": self.labels, "instruction_ids": self.instruction_ids,
                    "path": self.path, "goal": self.goal}, str(path / "arrays.safetensors"))
         (path / "strings.json").write_text(json.dumps(
-            {"vocabulary": self.vocabulary, "instructions": self.instructions}))
+            {"vocabulary": self.vocabulary, "instructions": self.instructions,
+             "instruction_roles": self.instruction_roles}))
 
     @classmethod
     def load(cls, path: str | Path) -> "PlanDataset":
@@ -44,7 +48,7 @@ class PlanDataset:
         arrays = load_file(str(path / "arrays.safetensors"))
         strings = json.loads((path / "strings.json").read_text())
         return cls(arrays["labels"], strings["vocabulary"], arrays["instruction_ids"],
-                   strings["instructions"], arrays["path"], arrays["goal"])
+                   strings["instructions"], arrays["path"], arrays["goal"], strings.get("instruction_roles"))
 
 
 class DatasetBuilder:
@@ -54,12 +58,15 @@ class DatasetBuilder:
         self.vocabulary = list(vocabulary)
         self._vocab = {n: i for i, n in enumerate(self.vocabulary)}
         self._instr: dict[str, int] = {}
+        self._roles: dict[str, list] = {}
         self.rows: list[tuple[np.ndarray, int, np.ndarray, np.ndarray]] = []
 
     def add(self, label_grid: np.ndarray, names: list[str], instruction: str,
-            path: np.ndarray, goal: np.ndarray) -> None:
+            path: np.ndarray, goal: np.ndarray, roles: list | None = None) -> None:
         remap = np.array([self._intern(n) for n in names], dtype=np.int16)
         iid = self._instr.setdefault(instruction, len(self._instr))
+        if roles is not None:
+            self._roles.setdefault(instruction, [list(r) for r in roles])
         self.rows.append((remap[label_grid], iid, path.astype(np.uint8), goal.astype(np.float16)))
 
     def _intern(self, name: str) -> int:
@@ -70,5 +77,6 @@ class DatasetBuilder:
 
     def build(self) -> PlanDataset:
         labels, iids, paths, goals = zip(*self.rows)
+        roles = [self._roles.get(t, []) for t in self._instr] if self._roles else None
         return PlanDataset(np.stack(labels), self.vocabulary, np.asarray(iids, dtype=np.int32),
-                           list(self._instr), np.stack(paths), np.stack(goals))
+                           list(self._instr), np.stack(paths), np.stack(goals), roles)

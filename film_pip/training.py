@@ -249,6 +249,15 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         start, wall_before = state["step"], state.get("wall_seconds", 0.0)
         log(f"resumed from {latest} at step {start}")
     log(f"{num_parameters(pipe) / 1e6:.2f} M parameters, {len(dataset)} states, device {device}")
+    if tc.reader_pretrain_steps and start == 0:  # a resumed run has the pretrained reader in its checkpoint
+        from film_pip.reader_pretraining import pretrain_reader
+
+        result = pretrain_reader(pipe, dataset, tc.reader_pretrain_steps, 64, tc.learning_rate, tc.seed, log,
+                                 progress)
+        ema = EMAModel(params, decay=tc.ema_decay)  # the average starts from the pretrained reader
+        ema.to(device)
+        with open(out / "log.jsonl", "a") as f:
+            f.write(json.dumps({"reader_pretrain": result}) + "\n")
 
     log_file = open(out / "log.jsonl", "a")
     started = time.perf_counter() - wall_before

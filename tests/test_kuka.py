@@ -35,6 +35,17 @@ def test_design_example_line_parses_and_round_trips():
     ({"constraints": [["green", "red"], ["red", "green"], ["yellow", "blue"]]}, "constraints"),  # a cycle
     ({"constraints": [["green", "red"], ["blue", "pink"], ["yellow", "blue"]]}, "constraints[1]"),
     ({"task": "juggle"}, "task"),
+    # bad language: an empty one, a colour the scene lacks, garbage, another language, a cube left out
+    ({"instructions": ["", *LINE["instructions"][1:]]}, "instructions[0]"),
+    ({"instructions": ["Stack purple cube on top of red cube.", *LINE["instructions"][1:]]}, "instructions[0]"),
+    ({"instructions": [*LINE["instructions"][:2], "qwzx vlop !!"]}, "instructions[2]"),
+    ({"instructions": ["Pon el cubo verde sobre el rojo.", *LINE["instructions"][1:]]}, "instructions[0]"),
+    ({"instructions": [LINE["instructions"][0], "Put the blue cube on top of it.", LINE["instructions"][2]]},
+     "instructions[1]"),
+    ({"instructions": LINE["instructions"][:2]}, "instructions"),
+    # a contradictory pair in one rearrange episode: red on blue and blue on red
+    ({"task": "rearrange", "constraints": [["red", "blue"], ["blue", "red"]],
+      "instructions": ["Put red on blue.", "Put blue on red."]}, "constraints"),
 ])
 def test_bad_episode_is_one_clear_error_naming_the_field(change, field_name):
     with pytest.raises(EpisodeError) as err:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import random
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
@@ -111,6 +112,33 @@ def _check_constraints(where: str, task: str, blocks: dict, constraints: list) -
     return out
 
 
+# colour words a user may write; one that names no cube of the scene is an error, not a guess
+COLOUR_WORDS = frozenset(COLOURS) | {"purple", "orange", "pink", "black", "white", "brown", "grey", "gray",
+                                     "violet", "cyan", "magenta", "turquoise", "indigo", "gold", "silver"}
+
+
+def _check_sentence(where: str, field_name: str, sentence, constraint: tuple[str, str], blocks: dict) -> None:
+    """An instruction must be a sentence that names the two cubes of its constraint and no colour the
+    scene lacks. It is not parsed further: which of the two goes on top is for the planner to read."""
+    if not isinstance(sentence, str):
+        raise EpisodeError(where, field_name, f"expected a sentence, got {sentence!r}")
+    if not sentence.strip():
+        raise EpisodeError(where, field_name, "empty instruction")
+    words = set(re.findall(r"[a-z]+", sentence.lower()))
+    strange = sorted((words & COLOUR_WORDS) - set(blocks))
+    if strange:
+        raise EpisodeError(where, field_name, f"names {', '.join(strange)}, which no cube of the scene is "
+                                              f"(the cubes: {', '.join(sorted(blocks))})")
+    missing = [c for c in constraint if c not in words]
+    if len(missing) == 2:
+        raise EpisodeError(where, field_name, f"{sentence[:60]!r} names neither {constraint[0]} nor "
+                                              f"{constraint[1]} (English colour words): not an instruction "
+                                              "for this constraint")
+    if missing:
+        raise EpisodeError(where, field_name, f"names {constraint[1 - constraint.index(missing[0])]} but not "
+                                              f"{missing[0]}, the other cube of its constraint {list(constraint)}")
+
+
 def parse_episode(raw: dict | str, where: str = "episode") -> KukaEpisode:
     if isinstance(raw, str):
         try:
@@ -150,8 +178,10 @@ def parse_episode(raw: dict | str, where: str = "episode") -> KukaEpisode:
                 raise EpisodeError(where, f"blocks.{b}", f"overlaps {a}: {d:.3f} m apart, at least {MIN_SEPARATION} needed")
     constraints = _check_constraints(where, raw["task"], blocks, raw["constraints"])
     instructions = raw.get("instructions") or [simple_instruction(t, b) for t, b in constraints]
-    if len(instructions) != len(constraints) or not all(isinstance(s, str) for s in instructions):
+    if not isinstance(instructions, list) or len(instructions) != len(constraints):
         raise EpisodeError(where, "instructions", "expected one sentence per constraint")
+    for i, (sentence, constraint) in enumerate(zip(instructions, constraints)):
+        _check_sentence(where, f"instructions[{i}]", sentence, constraint, blocks)
     return KukaEpisode(str(raw["id"]), raw["task"], raw["mode"], blocks, constraints, list(instructions))
 
 
@@ -200,9 +230,56 @@ COMPLEX_BELOW = [
 ]
 
 
+# Written apart from both the CI set and the training grammar, and never reported: the paraphrases
+# that checkpoints and settings are chosen on (``--instructions dev``).
+DEV_ON_TOP = [
+    "Top the {bottom} cube off with the {top} cube.",
+    "The {top} cube has to end up resting on the {bottom} cube.",
+    "Carefully set {top} down onto {bottom}.",
+    "Stack the {top} block upon the {bottom} block, please.",
+    "Can you get the {top} cube up on the {bottom} cube?",
+    "Move the {top} piece so that it sits on the {bottom} piece.",
+    "{top} on {bottom}, thanks.",
+    "Place {top} over the {bottom} one.",
+]
+DEV_BELOW = [
+    "The {bottom} cube must hold the {top} cube.",
+    "Slide the {bottom} block under the {top} block.",
+    "{bottom} goes at the bottom, {top} above it.",
+    "Would you put the {bottom} cube beneath {top}?",
+    "Keep {bottom} below the {top} cube.",
+    "The {top} cube needs the {bottom} cube under it.",
+    "Let {bottom} be the bottom and {top} the top.",
+    "Have {bottom} carry the {top} block.",
+]
+PARAPHRASES = {"complex": (COMPLEX_ON_TOP, COMPLEX_BELOW), "dev": (DEV_ON_TOP, DEV_BELOW)}
+
+
+def paraphrase(top: str, bottom: str, rng: random.Random, kind: str = "complex") -> str:
+    """A held-out paraphrase: ``complex`` (Table 3's CI row) or ``dev`` (for choosing settings)."""
+    on_top, below = PARAPHRASES[kind]
+    pool = on_top if rng.random() < 0.5 else below
+    text = rng.choice(pool).format(top=top, bottom=bottom)
+    return text[0].upper() + text[1:]
+
+
+def read_templates(path: str | Path) -> list[str]:
+    """Phrasings from a file, one a line with {top} and {bottom}; a line without both is an error naming it."""
+    out = []
+    for n, line in enumerate(Path(path).read_text().splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        if "{top}" not in line or "{bottom}" not in line or line.replace("{top}", "").replace("{bottom}", "").count("{"):
+            raise EpisodeError(f"{path}:{n}", "template", f"{line!r} needs one {{top}} and one {{bottom}} and no other braces")
+        out.append(line)
+    if not out:
+        raise EpisodeError(str(path), "template", "no templates in the file")
+    return out
+
+
 def complex_instruction(top: str, bottom: str, rng: random.Random) -> str:
-    pool = COMPLEX_ON_TOP if rng.random() < 0.5 else COMPLEX_BELOW
-    return rng.choice(pool).format(top=top, bottom=bottom)
+    return paraphrase(top, bottom, rng, "complex")
 
 
 def random_blocks(rng: random.Random, names=COLOURS) -> dict[str, tuple[float, float]]:
@@ -217,7 +294,8 @@ def random_blocks(rng: random.Random, names=COLOURS) -> dict[str, tuple[float, f
 
 
 def generate_episode(task: str, mode: str, index: int, seed: int, instructions: str = "simple") -> KukaEpisode:
-    """One random episode; ``instructions`` is simple (both trained templates) or complex."""
+    """One random episode; ``instructions``: simple (both trained templates), complex (the CI set),
+    dev (the paraphrases settings are chosen on) or grammar (the training grammar)."""
     rng = random.Random(f"kuka-{task}-{mode}-{seed}-{index}")
     blocks = random_blocks(rng)
     order = list(COLOURS)
@@ -227,8 +305,14 @@ def generate_episode(task: str, mode: str, index: int, seed: int, instructions: 
         constraints = [(order[i + 1], order[i]) for i in range(len(order) - 1)]
     else:
         constraints = [(order[0], order[1]), (order[2], order[3])]
-    if instructions == "complex":
-        sentences = [complex_instruction(t, b, rng) for t, b in constraints]
-    else:
+    if instructions in PARAPHRASES:
+        sentences = [paraphrase(t, b, rng, instructions) for t, b in constraints]
+    elif instructions == "grammar":
+        from adapters.kuka.grammar import grammar_instruction
+
+        sentences = [grammar_instruction(t, b, rng) for t, b in constraints]
+    elif instructions == "simple":
         sentences = [simple_instruction(t, b, rng.randrange(2)) for t, b in constraints]
+    else:
+        raise ValueError(f"instructions: expected simple, complex, dev or grammar, got {instructions!r}")
     return KukaEpisode(f"{task}-{mode}-{seed}-{index:06d}", task, mode, blocks, constraints, sentences)

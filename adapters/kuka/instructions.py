@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 from adapters.kuka.episodes import COLOURS
 
 
@@ -14,8 +16,30 @@ ONEHOT_VOCABULARY = ["free"] + [f"{c} cube" for c in COLOURS] + [
     onehot_token(t, b) for t in COLOURS for b in COLOURS if t != b]
 
 
+def finished(sentence: str) -> str:
+    """The sentence with a full stop where it ends without . ! or ?: joined, "red on blue" and "green on
+    red" stay two sentences."""
+    sentence = sentence.strip()
+    return sentence if sentence[-1:] in ".!?" else sentence + "."
+
+
 def planner_text(sentences: list[str], constraints: list[tuple[str, str]], kind: str) -> str:
     """``kind`` = language: the sentences joined; onehot: the constraints' tokens."""
     if kind == "onehot":
         return " ".join(onehot_token(t, b) for t, b in constraints)
-    return " ".join(sentences)
+    return " ".join(finished(s) for s in sentences)
+
+
+def role_spans(sentences: list[str], constraints: list[tuple[str, str]]) -> list[tuple[int, int, float]]:
+    """Where ``planner_text`` joins ``sentences``: the character span of each colour word with its role
+    in its own sentence's constraint (1 top, 0 bottom). A training label taken from the constraint the
+    sentence was written for, never read out of the sentence (``train.reader_pretrain_steps``)."""
+    spans, offset = [], 0
+    for sentence, (top, bottom) in zip(sentences, constraints):
+        text = finished(sentence)
+        for m in re.finditer(r"[A-Za-z]+", text):
+            word = m.group().lower()
+            if word in (top, bottom):
+                spans.append((offset + m.start(), offset + m.end(), float(word == top)))
+        offset += len(text) + 1
+    return spans

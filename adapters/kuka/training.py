@@ -10,6 +10,7 @@ spot where the expert sets a misplaced cube down.
 
 from __future__ import annotations
 
+import dataclasses
 import random
 
 import numpy as np
@@ -18,7 +19,8 @@ from tqdm.auto import tqdm
 from adapters.kuka.canvas import SIZE, cell_of, footprint, label_canvas
 from adapters.kuka.episodes import CUBE, generate_episode
 from adapters.kuka.expert import TABLE, is_clear, next_move, table_spot
-from adapters.kuka.instructions import planner_text
+from adapters.kuka.grammar import grammar_instruction
+from adapters.kuka.instructions import planner_text, role_spans
 from adapters.kuka.metric import satisfied
 from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import canonical_path
@@ -33,6 +35,15 @@ def _place(blocks: dict, top: str, bottom: str | None, rng: random.Random) -> No
     else:
         bx, by, bz = blocks[bottom]
     blocks[top] = (bx + rng.uniform(-0.004, 0.004), by + rng.uniform(-0.004, 0.004), bz + CUBE)
+
+
+def with_grammar(episode, share: float, rng: random.Random):
+    """``episode`` with each sentence, at ``share`` odds, drawn from the instruction grammar instead."""
+    if share <= 0:
+        return episode
+    sentences = [grammar_instruction(t, b, rng) if rng.random() < share else s
+                 for (t, b), s in zip(episode.constraints, episode.instructions)]
+    return dataclasses.replace(episode, instructions=sentences)
 
 
 def _start(episode) -> dict:
@@ -103,20 +114,24 @@ def _add_state(builder: DatasetBuilder, blocks: dict, sentences: list, visible: 
     goal = np.zeros((SIZE, SIZE), np.float32)
     for cell in footprint(*place_xy):
         goal[cell] = 1.0
-    builder.add(labels, names, planner_text(sentences, visible, text_kind), path, goal)
+    roles = role_spans(sentences, visible) if text_kind == "language" else None
+    builder.add(labels, names, planner_text(sentences, visible, text_kind), path, goal, roles)
 
 
 def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:
     """The expert's states of ``data.episodes`` episodes, plus, ``data.offpath_states`` times per
-    multi-mode episode, the expert's states back from one wrong move."""
+    multi-mode episode, the expert's states back from one wrong move. ``data.instruction_grammar`` of
+    the sentences come from the instruction grammar (drawn from their own generator, so the states and
+    every other draw stay as they are without it)."""
     c = world.config
     builder = DatasetBuilder(list(SPECIAL_LABELS))
     rng = random.Random(data.seed)
+    words = random.Random(f"grammar-{data.seed}")
     recovered = 0
     for i in tqdm(range(data.episodes), desc="kuka states", disable=not progress, dynamic_ncols=True):
         task = c.train_tasks[i % len(c.train_tasks)]
         mode = c.train_modes[(i // len(c.train_tasks)) % len(c.train_modes)]
-        ep = generate_episode(task, mode, i, data.seed, "simple")
+        ep = with_grammar(generate_episode(task, mode, i, data.seed, "simple"), data.instruction_grammar, words)
         for blocks, visible, sentences, top, bottom in expert_states(ep, rng, c.instructions, c.expert_order):
             _add_state(builder, blocks, sentences, visible, top, bottom, c.instructions)
         for _ in range(data.offpath_states if mode == "multi" else 0):

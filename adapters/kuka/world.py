@@ -42,6 +42,9 @@ class KukaWorldConfig(TypedConfig):
     train_modes: list[Literal["single", "multi"]] = Field(
         ["single", "multi"], min_length=1, description="training: modes drawn in turn, each with every task "
         "of train_tasks (a name listed twice is drawn twice as often)")
+    eval_instructions: list[Literal["simple", "complex", "dev", "grammar"]] = Field(
+        ["simple"], min_length=1, description="quick_eval's phrasings, each scored apart (the learning curve); "
+        "dev = the paraphrases settings are chosen on, never reported")
     plan_samples: int = Field(1, ge=1, description="plans drawn (in one batch) per pick-and-place; "
                               "the move most of them read wins, the earliest drawn on a tie")
 
@@ -95,13 +98,17 @@ class KukaWorld:
         return task, stats
 
     def quick_eval(self, planner, n: int, seed: int, otf=None) -> dict:
-        """Satisfied share on n fresh episodes of the configured task and mode, for learning curves."""
+        """Satisfied share on n fresh episodes of the configured task and mode, for learning curves: one
+        figure per phrasing of ``eval_instructions`` (``satisfied`` for the simple templates)."""
         import tempfile
 
-        eps = [generate_episode(self.config.task, self.config.mode, i, 10_000 + seed) for i in range(n)]
-        with tempfile.TemporaryDirectory() as tmp:
-            s = self.evaluate(planner, eps, output=Path(tmp) / "r.jsonl", progress=False, log=lambda _: None)
-        return {"satisfied": round(s["satisfied_pct"], 2)}
+        out = {}
+        for kind in self.config.eval_instructions:
+            eps = [generate_episode(self.config.task, self.config.mode, i, 10_000 + seed, kind) for i in range(n)]
+            with tempfile.TemporaryDirectory() as tmp:
+                s = self.evaluate(planner, eps, output=Path(tmp) / "r.jsonl", progress=False, log=lambda _: None)
+            out["satisfied" if kind == "simple" else f"satisfied_{kind}"] = round(s["satisfied_pct"], 2)
+        return out
 
     def evaluate(self, planner, items: Iterable[KukaEpisode | EpisodeError], otf=None, *, output: str | Path,
                  progress: bool = True, log=None, **_: object) -> dict:

@@ -25,9 +25,15 @@ def canvas_channels(model_cfg: PIPModelSection, label_dim: int) -> int:
     return model_cfg.canvas_channels or label_dim
 
 
+def reader_token_dim(model_cfg: PIPModelSection, token_dim: int) -> int:
+    """The width of the tokens the UNet reads: the encoder's, or the text reader's."""
+    return model_cfg.text_reader_width if model_cfg.text_reader_layers else token_dim
+
+
 def build_unet(model_cfg: PIPModelSection, label_dim: int, token_dim: int,
                sample_size: int) -> UNet2DConditionModel:
     """C canvas channels + the plan channels in, the plan channels out."""
+    token_dim = reader_token_dim(model_cfg, token_dim)
     out_ch = plan_channels(model_cfg)
     in_ch = out_ch + (canvas_channels(model_cfg, label_dim) if model_cfg.map_input == "canvas" else 0)
     cross_dim = model_cfg.cross_attention_dim or token_dim
@@ -91,3 +97,26 @@ class CanvasProjection(ModelMixin, ConfigMixin):
     def forward(self, table: torch.Tensor) -> torch.Tensor:
         """(V, label_dim) label table -> (V, channels)."""
         return self.proj(table)
+
+
+class InstructionReader(ModelMixin, ConfigMixin):
+    """``model.text_reader_layers``: a few transformer layers over the frozen encoder's token states.
+
+    The encoder's contextual states hold the words and their order, but which cube a sentence puts on
+    top is a relation between tokens ("put red under blue", "blue is supported by red"); trained with
+    the planner on varied phrasings, these layers compute it, and the cross-attention reads their output.
+    """
+
+    @register_to_config
+    def __init__(self, token_dim: int, width: int = 128, layers: int = 2, heads: int = 4):
+        super().__init__()
+        self.inp = torch.nn.Linear(token_dim, width)
+        layer = torch.nn.TransformerEncoderLayer(width, heads, 2 * width, dropout=0.0, batch_first=True,
+                                                 norm_first=True)
+        self.blocks = torch.nn.TransformerEncoder(layer, layers, enable_nested_tensor=False)
+        self.norm = torch.nn.LayerNorm(width)
+
+    def forward(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """(B, L, token_dim) token states and (B, L) mask -> (B, L, width), zero where masked."""
+        x = self.blocks(self.inp(tokens), src_key_padding_mask=~mask)
+        return self.norm(x) * mask.unsqueeze(-1).to(x.dtype)

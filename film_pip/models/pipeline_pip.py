@@ -8,6 +8,7 @@ frozen label-embedding table) and saves them diffusers-natively::
       scheduler/                 scheduler_config.json
       map_encoder/               only for the 'PIP - o' ablation
       canvas_projection/         only where model.canvas_channels projects the label table
+      instruction_reader/        only where model.text_reader_layers reads the tokens first
       planner_config.json        text encoder, canvas vocabulary, world, model section
 
 The label table is not saved: it is rebuilt from the text encoder and the vocabulary, so an
@@ -28,14 +29,15 @@ from diffusers import (DDIMScheduler, DPMSolverMultistepScheduler, UNet2DConditi
                        UniPCMultistepScheduler)
 
 from film_pip.config import PIPModelSection
-from film_pip.models.modeling_pip import (CanvasProjection, MapVectorEncoder, build_unet, canvas_channels,
-                                          plan_channels)
+from film_pip.models.modeling_pip import (CanvasProjection, InstructionReader, MapVectorEncoder, build_unet,
+                                          canvas_channels, plan_channels, reader_token_dim)
 from film_pip.text_encoders import TextEncoder, build_text_encoder
 from film_pip.types import SPECIAL_LABELS
 
 SCHEDULERS = {"ddim": DDIMScheduler, "dpm": DPMSolverMultistepScheduler, "unipc": UniPCMultistepScheduler}
 PLANNER_CONFIG = "planner_config.json"
-OPTIONAL_COMPONENTS = {"map_encoder": MapVectorEncoder, "canvas_projection": CanvasProjection}
+OPTIONAL_COMPONENTS = {"map_encoder": MapVectorEncoder, "canvas_projection": CanvasProjection,
+                       "instruction_reader": InstructionReader}
 
 
 UNCONDITIONAL = ""  # the instruction of classifier-free guidance's unconditional plan
@@ -64,8 +66,9 @@ class PIPPipeline:
                  vocabulary: list[str], model_cfg: PIPModelSection, meta: dict[str, Any] | None = None,
                  map_encoder: MapVectorEncoder | None = None, canvas_scale: float | None = None,
                  canvas_projection: CanvasProjection | None = None, token_mean: list[float] | None = None,
-                 label_mean: list[float] | None = None):
+                 label_mean: list[float] | None = None, instruction_reader: InstructionReader | None = None):
         self.unet = unet
+        self.instruction_reader = instruction_reader
         self.token_mean = None if token_mean is None else torch.tensor(token_mean, dtype=torch.float32)
         self.canvas_projection = canvas_projection
         self.scheduler = scheduler
@@ -99,12 +102,16 @@ class PIPPipeline:
         if model_cfg.canvas_channels:
             projection = CanvasProjection(text_encoder.label_dim, channels)
         map_encoder = None
+        token_dim = reader_token_dim(model_cfg, text_encoder.token_dim)
         if model_cfg.map_input == "vector":
-            map_encoder = MapVectorEncoder(channels, size[0], size[1],
-                                           model_cfg.cross_attention_dim or text_encoder.token_dim)
+            map_encoder = MapVectorEncoder(channels, size[0], size[1], model_cfg.cross_attention_dim or token_dim)
+        reader = None
+        if model_cfg.text_reader_layers:
+            reader = InstructionReader(text_encoder.token_dim, model_cfg.text_reader_width,
+                                       model_cfg.text_reader_layers, model_cfg.text_reader_heads)
         meta = {"size": list(size), **(meta or {})}
         return cls(unet, make_scheduler(model_cfg), text_encoder, vocab, model_cfg, meta, map_encoder,
-                   canvas_projection=projection)
+                   canvas_projection=projection, instruction_reader=reader)
 
     @property
     def device(self) -> torch.device:
@@ -172,16 +179,23 @@ class PIPPipeline:
         self.encode_instructions(distinct)  # fills the per-text cache of unpadded tokens
         self.token_mean = torch.cat([self._instructions[t] for t in distinct]).float().mean(0)
 
-    def condition(self, canvas: torch.Tensor, tokens: torch.Tensor,
-                  mask: torch.Tensor) -> tuple[torch.Tensor | None, dict[str, torch.Tensor]]:
-        """(spatial conditioning or None, the UNet's conditioning arguments): the tokens (plus the
-        map token in the 'PIP - o' ablation) and, with ``model.text_film``, the instruction's mean
-        token as the class embedding."""
+    def read_instructions(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """What the UNet reads of the encoder's tokens: centred, scaled and (with a text reader) read."""
         if self.model_cfg.token_center:
             if self.token_mean is None:
                 raise ValueError("model.token_center: no token mean yet; call fit_token_mean(training instructions)")
             tokens = (tokens - self.token_mean.to(tokens.device, tokens.dtype)) * mask.unsqueeze(-1)
         tokens = tokens * self.model_cfg.token_scale
+        if self.instruction_reader is not None:
+            tokens = self.instruction_reader(tokens.to(self.instruction_reader.dtype), mask)
+        return tokens
+
+    def condition(self, canvas: torch.Tensor, tokens: torch.Tensor,
+                  mask: torch.Tensor) -> tuple[torch.Tensor | None, dict[str, torch.Tensor]]:
+        """(spatial conditioning or None, the UNet's conditioning arguments): the tokens (plus the
+        map token in the 'PIP - o' ablation) and, with ``model.text_film``, the instruction's mean
+        token as the class embedding."""
+        tokens = self.read_instructions(tokens, mask)
         kwargs = {"encoder_hidden_states": tokens, "encoder_attention_mask": mask}
         if self.model_cfg.text_film:
             m = mask.to(tokens.dtype).unsqueeze(-1)

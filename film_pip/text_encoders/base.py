@@ -41,6 +41,11 @@ class TextEncoder(ABC):
     def embed_text(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
         """(B, L, D) float32 token embeddings and a (B, L) bool mask of real tokens."""
 
+    def token_offsets(self, texts: list[str]) -> list[list[tuple[int, int]]]:
+        """The character span of each token ``embed_text`` gives, (0, 0) for special tokens."""
+        raise NotImplementedError(f"the {self.name} encoder does not give token offsets "
+                                  "(train.reader_pretrain_steps needs them)")
+
     def embed_labels(self, names: list[str]) -> torch.Tensor:
         missing = [n for n in dict.fromkeys(names) if n not in self._label_cache]
         if missing:
