@@ -3,6 +3,8 @@
     python benchmarks/kuka_bench.py table3 --n 100               # every row, every column
     python benchmarks/kuka_bench.py table3 --n 100 --rows expert  # one row
     python benchmarks/kuka_bench.py table3 --n 100 --seed 600 --rows 'PIP w/ SI'  # a second seed
+    python benchmarks/kuka_bench.py table3 --n 100 --seed 700 --rows 'PIP, dev paraphrases (choice set)'
+
     python benchmarks/kuka_bench.py gif --config configs/kuka-stack-onehot.yaml  # docs/kuka-multi-stack.gif
     python benchmarks/kuka_bench.py recompute            # every cell again, from its per-episode files
     python benchmarks/kuka_bench.py timing --n 40        # planning time per step: the language planner / templates
@@ -40,9 +42,11 @@ ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
     "BC w/ one-hot": ("configs/kuka-bc.yaml", [], "simple"),
     "PIP w/ one-hot": ("configs/kuka-{task}-onehot.yaml", [], "simple"),
     "PIP w/ SI": ("configs/kuka-{task}.yaml", [], "simple"),
-    "PIP w/ CI, paper protocol": ("configs/kuka-{task}-templates.yaml", [], "complex"),
-    "PIP w/ CI, grammar + MiniLM": ("configs/kuka-{task}.yaml", [], "complex"),
+    "PIP w/ CI, paper protocol": ("configs/kuka-{task}.yaml", [], "complex"),
+    "PIP w/ CI, grammar + MiniLM": ("configs/kuka-language.yaml", [], "complex"),
     "expert": ("configs/kuka-{task}.yaml", ["planner.type=expert"], "simple"),
+    # the paraphrases checkpoints and settings are chosen on (seed 700), never a reported figure
+    "PIP, dev paraphrases (choice set)": ("configs/kuka-language.yaml", [], "dev"),
 }
 # Table 3 of the paper as printed: single stack, single rearrange, multi stack, multi rearrange (None: not
 # reported). The paper quotes Diffuser's and Decision Diffuser's figures from their own papers (its [26], [27]).
@@ -75,7 +79,8 @@ def table3(args) -> None:
             continue
         for mode, task in COLUMNS:
             config = config_t.format(task=task)
-            if args.si_checkpoint and row in ("PIP w/ SI", "PIP w/ CI, grammar + MiniLM"):
+            if args.si_checkpoint and row in ("PIP w/ SI", "PIP w/ CI, grammar + MiniLM",
+                                              "PIP, dev paraphrases (choice set)"):
                 overrides = [o for o in overrides if not o.startswith("planner.checkpoint=")] + [
                     f"planner.checkpoint={args.si_checkpoint}"]
             cfg = load_config(ROOT / config, overrides + [f"world.mode={mode}"])

@@ -305,12 +305,35 @@ def read_config_file(path: Path) -> dict:
     """A YAML config as a dict; ``base: OTHER.yaml`` (beside it) is read first and this file's keys override it."""
     if not path.is_file():
         raise ConfigError(f"config file not found: {path}")
-    raw = yaml.safe_load(path.read_text()) or {}
+    raw = _read_yaml(path) or {}
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: the top level must be a mapping")
     if "base" in raw:
         raw = _merge(read_config_file(path.parent / str(raw.pop("base"))), raw)
     return raw
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A YAML key given twice in one mapping is an error, not the later value silently winning."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise ConfigError(f"{self.name}:{key_node.start_mark.line + 1}: key {key!r} given twice in one "
+                                  f"section (first at line {seen[key]})")
+            seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep=deep)
+
+
+def _read_yaml(path: Path):
+    loader = _UniqueKeyLoader(path.read_text())
+    loader.name = str(path)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
 
 
 def load_config(path: str | Path | None = None, overrides: list[str] | None = None,

@@ -3,9 +3,12 @@
 Trained end to end, the reader gets its signal only through the painted plan, and a planner that
 reads dozens of phrasings took thousands of steps to ground any (the Kuka learning curves in
 RESULTS). The world labels some words of each training instruction with their role in the plan
-(Kuka: the top cube's colour word 1, the bottom's 0, taken from the constraint the sentence was
-written for). A linear head on the reader's output is fitted to those labels, token by token, on the
-frozen encoder's states; the head is dropped and the planner then trains with the reader as usual.
+as a class per word (Kuka: the colour word's colour and whether it is the top cube, taken from the
+constraint the sentence was written for). A linear head on the reader's output is fitted to those
+classes, token by token, on the frozen encoder's states; the head is dropped and the planner then
+trains with the reader as usual. The class holds the word's identity as well as its role: fitted to
+the role alone, the reader gave "red" and "green" on top the same state (cosine 0.98), and the
+planner could no longer tell which cube to move.
 """
 
 from __future__ import annotations
@@ -20,16 +23,16 @@ from film_pip.models.pipeline_pip import PIPPipeline
 
 
 def token_roles(pipe: PIPPipeline, texts: list[str], spans: list[list]) -> torch.Tensor:
-    """(B, L) targets over ``encode_instructions``' tokens: the role of a token inside a labelled span,
-    -1 elsewhere."""
+    """(B, L) class targets over ``encode_instructions``' tokens: the class of a token inside a labelled
+    span, -1 elsewhere."""
     offsets = pipe.text_encoder.token_offsets(texts)
     length = max(len(o) for o in offsets)
-    out = torch.full((len(texts), length), -1.0)
+    out = torch.full((len(texts), length), -1, dtype=torch.long)
     for i, (tokens, labelled) in enumerate(zip(offsets, spans)):
         for j, (a, b) in enumerate(tokens):
             for start, end, role in labelled:
                 if b > a and a < end and b > start:
-                    out[i, j] = role
+                    out[i, j] = int(role)
     return out
 
 
@@ -46,7 +49,8 @@ def pretrain_reader(pipe: PIPPipeline, dataset: PlanDataset, steps: int, batch_s
     texts = [dataset.instructions[i] for i in labelled]
     spans = [dataset.instruction_roles[i] for i in labelled]  # type: ignore[index]
     reader = pipe.instruction_reader
-    head = torch.nn.Linear(reader.config.width, 1)
+    classes = 1 + max(int(r) for labelled_spans in spans for _, _, r in labelled_spans)
+    head = torch.nn.Linear(reader.config.width, classes)
     opt = torch.optim.AdamW([*reader.parameters(), *head.parameters()], lr=lr)
     gen = torch.Generator().manual_seed(seed)
     reader.train()
@@ -56,18 +60,17 @@ def pretrain_reader(pipe: PIPPipeline, dataset: PlanDataset, steps: int, batch_s
         batch = [texts[i] for i in idx]
         tokens, mask = pipe.encode_instructions(batch)
         target = token_roles(pipe, batch, [spans[i] for i in idx])[:, : tokens.shape[1]]
-        target = torch.nn.functional.pad(target, (0, tokens.shape[1] - target.shape[1]), value=-1.0)
-        read = pipe.read_instructions(tokens, mask)
-        logits = head(read).squeeze(-1)
+        target = torch.nn.functional.pad(target, (0, tokens.shape[1] - target.shape[1]), value=-1)
+        logits = head(pipe.read_instructions(tokens, mask))
         keep = target >= 0
-        loss = torch.nn.functional.binary_cross_entropy_with_logits(logits[keep], target[keep])
+        loss = torch.nn.functional.cross_entropy(logits[keep], target[keep])
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
         if step >= steps - 50:
             seen += int(keep.sum())
-            right += int(((logits[keep] > 0).float() == target[keep]).sum())
-    result = {"reader_pretrain_steps": steps, "role_accuracy_last_50_steps": round(100 * right / max(seen, 1), 2),
-              "labelled_instructions": len(texts)}
+            right += int((logits[keep].argmax(-1) == target[keep]).sum())
+    result = {"reader_pretrain_steps": steps, "classes": classes,
+              "role_accuracy_last_50_steps": round(100 * right / max(seen, 1), 2), "labelled_instructions": len(texts)}
     log("text reader pretrained: " + ", ".join(f"{k} {v}" for k, v in result.items()))
     return result

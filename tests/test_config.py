@@ -81,3 +81,13 @@ def test_base_is_read_first_and_overridden_key_by_key(tmp_path):
     (tmp_path / "orphan.yaml").write_text("base: missing.yaml\n")
     with pytest.raises(ConfigError, match="config file not found: .*missing.yaml"):
         load_config(tmp_path / "orphan.yaml")
+
+
+def test_a_key_given_twice_names_its_file_and_lines(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text((CONFIGS_DIR / "compile-mo1g.yaml").read_text() + "\ntrain:\n  max_steps: 3\n")
+    with pytest.raises(ConfigError, match=r"c\.yaml:\d+: key 'train' given twice in one section \(first at line \d+\)"):
+        load_config(p)
+    p.write_text("base: " + str(CONFIGS_DIR / "compile-mo1g.yaml") + "\ntrain:\n  max_steps: 3\n  max_steps: 4\n")
+    with pytest.raises(ConfigError, match=r"c\.yaml:4: key 'max_steps' given twice"):
+        load_config(p)

@@ -109,7 +109,7 @@ def test_tiny_planner_trains_on_grammar_sentences_and_reloads_its_reader(tmp_pat
     assert '"satisfied_dev"' in [line for line in log if '"eval"' in line][-1]
     pretrained = json.loads(next(line for line in log if "reader_pretrain" in line))["reader_pretrain"]
     assert pretrained["labelled_instructions"] == len(data.instructions)
-    assert pretrained["role_accuracy_last_50_steps"] > 60  # 60 steps on 8 episodes: well past chance
+    assert pretrained["classes"] == 8 and pretrained["role_accuracy_last_50_steps"] > 30  # chance: 12.5
     pipe = PIPPipeline.from_pretrained(final)
     assert pipe.instruction_reader is not None
     text = data.instructions[:2]
@@ -121,8 +121,8 @@ def test_tiny_planner_trains_on_grammar_sentences_and_reloads_its_reader(tmp_pat
 
 
 def test_role_labels_land_on_the_colour_tokens_of_their_own_sentence(minilm_encoder, tiny_model_cfg):
-    """The reader's pretraining targets: 1 on the top cube's colour token, 0 on the bottom's, -1 elsewhere,
-    each colour judged by its own sentence's constraint."""
+    """The reader's pretraining targets: each colour token's colour and role (2 x colour index, + 1 for the
+    top cube), -1 elsewhere, each colour judged by its own sentence's constraint."""
     from adapters.kuka.instructions import planner_text, role_spans
     from film_pip.models.pipeline_pip import PIPPipeline
     from film_pip.reader_pretraining import token_roles
@@ -133,4 +133,4 @@ def test_role_labels_land_on_the_colour_tokens_of_their_own_sentence(minilm_enco
     roles = token_roles(pipe, [text], [role_spans(sentences, constraints)])[0]
     words = minilm_encoder.tokenizer.convert_ids_to_tokens(minilm_encoder.tokenizer(text)["input_ids"])
     assert {w: [r for w2, r in zip(words, roles.tolist()) if w2 == w] for w in ("red", "blue", "green", "put")} == {
-        "red": [0.0, 0.0], "blue": [1.0], "green": [1.0], "put": [-1.0]}
+        "red": [0, 0], "blue": [5], "green": [3], "put": [-1]}

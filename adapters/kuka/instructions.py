@@ -30,16 +30,18 @@ def planner_text(sentences: list[str], constraints: list[tuple[str, str]], kind:
     return " ".join(finished(s) for s in sentences)
 
 
-def role_spans(sentences: list[str], constraints: list[tuple[str, str]]) -> list[tuple[int, int, float]]:
-    """Where ``planner_text`` joins ``sentences``: the character span of each colour word with its role
-    in its own sentence's constraint (1 top, 0 bottom). A training label taken from the constraint the
-    sentence was written for, never read out of the sentence (``train.reader_pretrain_steps``)."""
+def role_spans(sentences: list[str], constraints: list[tuple[str, str]]) -> list[tuple[int, int, int]]:
+    """Where ``planner_text`` joins ``sentences``: the character span of each colour word with its class,
+    the colour and its role in its own sentence's constraint (2 x colour index, + 1 for the top cube).
+    A training label taken from the constraint the sentence was written for, never read out of the
+    sentence (``train.reader_pretrain_steps``). The colour is in the class so that the reader keeps it:
+    taught the role alone, it mapped "red" and "green" on top to the same state."""
     spans, offset = [], 0
     for sentence, (top, bottom) in zip(sentences, constraints):
         text = finished(sentence)
         for m in re.finditer(r"[A-Za-z]+", text):
             word = m.group().lower()
             if word in (top, bottom):
-                spans.append((offset + m.start(), offset + m.end(), float(word == top)))
+                spans.append((offset + m.start(), offset + m.end(), 2 * COLOURS.index(word) + int(word == top)))
         offset += len(text) + 1
     return spans

@@ -185,10 +185,11 @@ class PIPPipeline:
             if self.token_mean is None:
                 raise ValueError("model.token_center: no token mean yet; call fit_token_mean(training instructions)")
             tokens = (tokens - self.token_mean.to(tokens.device, tokens.dtype)) * mask.unsqueeze(-1)
-        tokens = tokens * self.model_cfg.token_scale
         if self.instruction_reader is not None:
+            # the reader's output is layer-normed to unit RMS, and at unit RMS the plans ignored it (the
+            # same as the raw tokens before token_scale): the scale goes on what the UNet reads
             tokens = self.instruction_reader(tokens.to(self.instruction_reader.dtype), mask)
-        return tokens
+        return tokens * self.model_cfg.token_scale
 
     def condition(self, canvas: torch.Tensor, tokens: torch.Tensor,
                   mask: torch.Tensor) -> tuple[torch.Tensor | None, dict[str, torch.Tensor]]:
