@@ -278,10 +278,6 @@ def read_templates(path: str | Path) -> list[str]:
     return out
 
 
-def complex_instruction(top: str, bottom: str, rng: random.Random) -> str:
-    return paraphrase(top, bottom, rng, "complex")
-
-
 def random_blocks(rng: random.Random, names=COLOURS) -> dict[str, tuple[float, float]]:
     while True:
         pts: list[tuple[float, float]] = []

@@ -194,9 +194,3 @@ def frames_producing(sentence_template: str) -> list[tuple[str, str]]:
                 found.append((kind, frame))
                 break
     return found
-
-
-def count_templates(kinds: Iterable[str] | None = None) -> int:
-    wanted = set(kinds) if kinds is not None else None
-    return sum(1 for kind, frame in frames() if wanted is None or kind in wanted
-               for _ in _templates_of(kind, frame))
