@@ -36,7 +36,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from adapters.kuka.episodes import COLOURS, COMPLEX_BELOW, COMPLEX_ON_TOP, simple_instruction  # noqa: E402
+from adapters.kuka.episodes import COLOURS  # noqa: E402
+from adapters.kuka.phrasings import COMPLEX_BELOW, COMPLEX_ON_TOP, simple_instruction  # noqa: E402
 from compile_bench import RESULTS, invocation, machine  # noqa: E402
 from film_pip.config import load_config  # noqa: E402
 from film_pip.text_encoders import build_text_encoder  # noqa: E402
@@ -151,7 +152,7 @@ def main() -> None:
 
     import random
 
-    from adapters.kuka.episodes import DEV_BELOW, DEV_ON_TOP
+    from adapters.kuka.phrasings import DEV_BELOW, DEV_ON_TOP
     from adapters.kuka.grammar import grammar_instruction
 
     rng = random.Random(0)

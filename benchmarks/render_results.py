@@ -208,7 +208,7 @@ def replica_tables() -> list[str]:
                 f"Episodes: `{cl['episodes']}` (valid_unseen, drawn from the 20-trajectory sample) · command: "
                 f"`python benchmarks/replica_bench.py closed-loop --n {path.stem.split('-n')[-1].split('-')[0]}` · machine: "
                 f"{cl['machine']}" + (f", {cl['load']}" if cl.get("load") else ""), "",
-                "The same episodes and rules at map level (DESIGN.md 6.3, what the map-level camera view sees) and live in the replica "
+                "The same episodes and rules at map level (docs/worlds.md, what the map-level camera view sees) and live in the replica "
                 "(render -> perception, the recorded masks unless the row says learned -> open3d mapping -> the FILM slot). "
                 "ms per step of each stage.", "",
                 "| row | SR | PLW-SR | collisions | steps | ms / step: render, perception, mapping, planning |",

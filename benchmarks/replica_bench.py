@@ -5,7 +5,7 @@
     python benchmarks/replica_bench.py closed-loop --n 60         # live agent vs map level, same episodes
 
 ``closed-loop`` draws ``n`` valid_unseen episodes (seeded) from the 20-trajectory sample of
-``alfred_bench.py`` and plays each with PIP and FMM twice: at map level (DESIGN.md 6.3's ray-cast
+``alfred_bench.py`` and plays each with PIP and FMM twice: at map level (docs/worlds.md's ray-cast
 view) and live in the replica (rendered frames -> perception -> mapping). Results are appended per
 episode, so a killed run resumes; figures go to ``benchmarks/results/replica-*.json``.
 """

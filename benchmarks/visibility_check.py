@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from alfred_bench import episode_file  # noqa: E402
 from compile_bench import RESULTS, machine  # noqa: E402
-from adapters.alfred.geometry import integrate  # noqa: E402
+from adapters.film.geometry import integrate  # noqa: E402
 from adapters.alfred.visibility import CameraView, RayView  # noqa: E402
 from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig  # noqa: E402
 from adapters.replica.scene import ReplicaScene  # noqa: E402

@@ -1,4 +1,4 @@
-# ALFRED navigation at map level (DESIGN.md 6.3) with FILM's Fast Marching planner in the FILM slot.
+# ALFRED navigation at map level (docs/worlds.md) with FILM's Fast Marching planner in the FILM slot.
 # world.observability=full switches to the fully observed map; planner.exploration=frontier is FMM + frontier.
 world:
   type: alfred_nav

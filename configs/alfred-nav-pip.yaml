@@ -1,4 +1,4 @@
-# ALFRED navigation at map level (DESIGN.md 6.3) with the PIP planner in the FILM slot.
+# ALFRED navigation at map level (docs/worlds.md) with the PIP planner in the FILM slot.
 # FILM's 240 x 240 maps are pooled x5 to the 48 x 48, 25 cm canvas; world.observability=full switches.
 world:
   type: alfred_nav

@@ -1,4 +1,4 @@
-# CompILE MO1G (DESIGN.md 6.1): train with `film-pip train configs/compile-mo1g.yaml`,
+# CompILE MO1G (docs/worlds.md): train with `film-pip train configs/compile-mo1g.yaml`,
 # evaluate with `film-pip eval configs/compile-mo1g.yaml --episodes E.jsonl --output R.jsonl`.
 world:
   type: compile

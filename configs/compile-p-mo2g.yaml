@@ -1,4 +1,4 @@
-# CompILE P-MO2G (DESIGN.md 6.1): partially observable, two goals, on-the-fly replanning.
+# CompILE P-MO2G (docs/worlds.md): partially observable, two goals, on-the-fly replanning.
 world:
   type: compile
   setting: p-mo2g

@@ -1,4 +1,4 @@
-# Kuka block stacking (DESIGN.md 6.2, paper Table 3) with PIP on one-hot constraints.
+# Kuka block stacking (docs/worlds.md, paper Table 3) with PIP on one-hot constraints.
 # Evaluate: film-pip eval configs/kuka-stack-onehot.yaml --episodes E.jsonl --output R.jsonl
 # Train kuka-onehot, the base (both tasks, both modes): film-pip train configs/kuka-stack-onehot.yaml; the
 # shipped kuka-onehot-ft1 it evaluates is kuka-onehot fine-tuned by configs/kuka-onehot-ft1.yaml

@@ -1,4 +1,4 @@
-# Kuka block stacking (DESIGN.md 6.2, paper Table 3) with PIP on simple instructions ("SI").
+# Kuka block stacking (docs/worlds.md, paper Table 3) with PIP on simple instructions ("SI").
 # Evaluate: film-pip eval configs/kuka-stack.yaml --episodes E.jsonl --output R.jsonl
 # Train kuka-si, the base (both tasks, both modes): film-pip train configs/kuka-stack.yaml; the shipped
 # kuka-si-ft3 it evaluates is kuka-si fine-tuned three times, by configs/kuka-si-ft1.yaml, kuka-si-ft2.yaml

@@ -1,4 +1,4 @@
-# Recorded egocentric episodes (pybullet replicas of ALFRED floor plans, DESIGN.md 6.4)
+# Recorded egocentric episodes (pybullet replicas of ALFRED floor plans, docs/formats.md)
 # through perception -> mapping -> the FILM planner slot with Fast Marching, the baseline of configs/replay-pip.yaml:
 # the same world, perception and mapping; only the planner differs.
 #   film-pip run configs/replay-fmm.yaml --output runs/replay-fmm

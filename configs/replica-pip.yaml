@@ -1,5 +1,5 @@
-# The full agent live in pybullet replicas of ALFRED floor plans (DESIGN.md 2, 6.4): render -> perceive ->
-# map -> plan (PIP in the FILM slot) -> act, replanning on the fly, under the map-level rules of DESIGN.md 6.3.
+# The full agent live in pybullet replicas of ALFRED floor plans (docs/architecture.md, docs/formats.md): render -> perceive ->
+# map -> plan (PIP in the FILM slot) -> act, replanning on the fly, under the map-level rules of docs/worlds.md.
 #   film-pip episodes alfred --split valid_unseen > vu.jsonl
 #   film-pip eval configs/replica-pip.yaml --episodes vu.jsonl --output res.jsonl
 # configs/replica-fmm.yaml is the same agent with FILM's Fast Marching.

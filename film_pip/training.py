@@ -208,8 +208,7 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     tc = cfg.train
     if tc.target == "world":  # e.g. a perception module of the world; the core does not know it
         world = registry.worlds.get(cfg.world.type)(cfg.world)
-        if not hasattr(world, "train"):
-            raise ValueError(f"train.target: world type {cfg.world.type!r} has nothing to train")
+        world.require("train", "train (train.target: world)")
         return world.train(cfg, resume=resume, log=log, progress=progress)
     if tc.num_threads:
         torch.set_num_threads(tc.num_threads)

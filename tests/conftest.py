@@ -1,10 +1,28 @@
-"""Shared fixtures: tiny models and small episode sets, all on CPU, all seeded."""
+"""Shared fixtures: tiny models and small episode sets, all on CPU, all seeded.
+
+ALFRED: the tests read the full data from the project's data root (``FILM_PIP_ALFRED_ROOT``, else
+``../shared/alfred`` beside the checkout). Where it is absent they read the slice shipped in
+``tests/data/alfred`` instead, and the few tests that need the whole dataset skip, saying how to get it.
+"""
 
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+
+from adapters.alfred.data import default_root
+
+ALFRED_SLICE = Path(__file__).resolve().parent / "data" / "alfred"
+FULL_ALFRED = (default_root() / "json_2.1.0").is_dir()
+if not FULL_ALFRED:
+    os.environ["FILM_PIP_ALFRED_ROOT"] = str(ALFRED_SLICE)
+needs_full_alfred = pytest.mark.skipif(
+    not FULL_ALFRED, reason="needs the full ALFRED json_2.1.0 (README, 'ALFRED data'): set FILM_PIP_ALFRED_ROOT "
+    "or put it at ../shared/alfred; the shipped slice has 17 trajectories")
 
 from film_pip.config import PIPModelSection
 

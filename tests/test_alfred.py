@@ -1,4 +1,4 @@
-"""The ALFRED adapter on the real ALFRED data in ../shared/alfred: reader, episodes, world rules."""
+"""The ALFRED adapter on real ALFRED data (the full set, or the slice in tests/data/alfred): reader,\nepisodes, world rules."""
 
 import json
 from pathlib import Path
@@ -8,12 +8,12 @@ import pytest
 
 from adapters.alfred.data import AlfredDataError, ObjectId, default_root, iter_trajectories, load_trajectory
 from adapters.alfred.episodes import build_episodes, episode_line, expert_poses, parse_episode, EpisodeError
-from adapters.alfred.geometry import MapFrame, Pose, integrate
+from adapters.film.geometry import MapFrame, Pose, integrate
 from adapters.alfred.scene import SceneMap
 from adapters.alfred.visibility import CameraView, visible_cells
+from tests.conftest import needs_full_alfred
 
-ROOT = default_root()
-pytestmark = pytest.mark.skipif(not (ROOT / "json_2.1.0").is_dir(), reason="ALFRED data not beside the checkout")
+ROOT = default_root()  # the full data, or the slice in tests/data/alfred (tests/conftest.py)
 FULL = sorted((ROOT / "full_samples").glob("*/*/*/traj_data.json"))
 
 
@@ -157,9 +157,9 @@ def test_expert_replay_meets_the_success_rule_in_the_world():
 
     world = AlfredNavWorld(AlfredNavWorldConfig(observability="full"))
     traj = next(t for t in iter_trajectories("valid_seen", limit=3) if not isinstance(t, AlfredDataError))
-    from adapters.alfred.expert import ExpertReplay
+    from film_pip.planners.expert import ExpertPlanner
 
-    results = [world.play(ExpertReplay(), ep)[0] for ep in build_episodes(traj) if not isinstance(ep, EpisodeError)]
+    results = [world.play(ExpertPlanner(), ep)[0] for ep in build_episodes(traj) if not isinstance(ep, EpisodeError)]
     assert results and all(t.success and t.collisions == 0 for t in results)
     task = world.make_task(next(e for e in build_episodes(traj) if not isinstance(e, EpisodeError)))
     for _ in range(60):  # walking straight must hit a wall within 15 m: a collision, the agent stays
@@ -248,7 +248,7 @@ def test_objects_sit_at_their_5cm_pixel_inside_their_25cm_cell():
     # pooled to the canvas, every object is in exactly its own cell
     for k, kind in enumerate(categories):
         cells = {c for t, c in task.scene.objects if t == kind}
-        assert {tuple(map(int, rc)) for rc in zip(*np.nonzero(pool_max(sem[k]) >= 0.5))} == cells
+        assert {tuple(map(int, rc)) for rc in zip(*np.nonzero(pool_max(sem[k], 5) >= 0.5))} == cells
     assert canvas_request(inputs, categories, "x").labels.shape == (48, 48)
 
 
@@ -282,6 +282,7 @@ def test_turned_frames_bring_the_heading_up_and_keep_samples_whole():
     assert turns["agent"] != turns["instruction"]
 
 
+@needs_full_alfred
 def test_holdout_floor_plans_stay_out_of_training_and_feed_quick_eval():
     from adapters.alfred.data import floor_plan_of, trajectory_files
     from adapters.alfred.training import train_episodes

@@ -1,6 +1,7 @@
 """End-to-end CLI smoke test on a tiny model: episodes -> train -> resume -> eval -> plan -> viz."""
 
 import json
+from pathlib import Path
 
 import pytest
 import torch
@@ -103,3 +104,25 @@ def test_init_from_copies_weights_and_rejects_other_architectures(tmp_path):
     wider["model"]["block_out_channels"] = [16, 16]
     with pytest.raises(ValueError, match="another architecture"):
         train(load_config(raw=wider), progress=False, log=lambda _: None)
+
+
+def test_plan_works_on_kuka_and_other_commands_say_what_a_world_offers(tmp_path):
+    """``plan`` through the Kuka world (the expert's first move, painted and drawn), and a command that a
+    world does not offer answers in one line with what it does offer."""
+    runner = CliRunner()
+    config = str(Path(__file__).resolve().parents[1] / "configs" / "kuka-stack.yaml")
+    eps = tmp_path / "k.jsonl"
+    eps.write_text(runner.invoke(main, ["episodes", "kuka", "--task", "stack", "--mode", "single", "--n", "1"]).output)
+    res = runner.invoke(main, ["plan", config, "planner.type=expert", "--episodes", str(eps),
+                               "--out", str(tmp_path / "k.png")])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output.strip().splitlines()[-1])
+    first = json.loads(eps.read_text().splitlines()[0])
+    top, bottom = first["constraints"][0]
+    assert out["pick"] == top and (tmp_path / "k.png").stat().st_size > 1000
+    res = runner.invoke(main, ["viz", str(eps), "--episodes", str(eps), "--world", "kuka"])
+    assert res.exit_code != 0
+    assert res.output.strip().splitlines()[-1] == (
+        "Error: world 'kuka' does not support film-pip viz (it offers: generate, plan, quick_eval, training_set)")
+    res = runner.invoke(main, ["run", config, "planner.type=expert"])
+    assert res.exit_code != 0 and "world 'kuka' does not support film-pip run" in res.output

@@ -78,3 +78,21 @@ def test_compass_directions():
     assert compass_direction((5, 5), (5, 9)) == "east"
     assert compass_direction((5, 5), (9, 1)) == "southwest"
     assert compass_direction((5, 5), (2, 8)) == "northeast"
+
+
+ALFRED_GOLDEN = {
+    "format": 1, "id": "valid_unseen/t/trial_1/0/0", "split": "valid_unseen", "floor_plan": "FloorPlan308",
+    "ann": 0, "subgoal": 0, "start": {"x": 0.5, "z": -1.0, "rotation": 0},
+    "instruction": "Turn to the left and face the desk.", "task_desc": "Hold the clock and turn on the lamp.",
+    "target": {"type": "AlarmClock", "object_id": "AlarmClock|-00.82|+00.86|-01.36",
+               "position": {"x": -0.82, "y": 0.86, "z": -1.36}},
+    "expert_actions": ["RotateLeft", "LookDown", "MoveAhead", "LookUp"], "max_steps": 100}
+
+
+def test_alfred_line_accepts_look_actions_without_counting_them():
+    from adapters.alfred.episodes import parse_episode as parse_alfred
+
+    ep = parse_alfred(json.dumps(ALFRED_GOLDEN), 3)
+    assert ep.expert_actions == ["RotateLeft", "MoveAhead"]
+    with pytest.raises(EpisodeError, match=r"line 3 .*field 'expert_actions.0'"):
+        parse_alfred(json.dumps({**ALFRED_GOLDEN, "expert_actions": ["Jump"]}), 3)

@@ -118,7 +118,7 @@ def test_canvas_request_pools_film_maps_x5():
     grid = req.label_grid()
     assert grid[0, 5] == "obstacle" and grid[20, 20] == "counter top" and grid[10, 45] == "unknown"
     assert not req.passable[0, 5] and req.passable[req.agent]
-    assert pool_max(np.eye(10))[1, 1] == 1.0
+    assert pool_max(np.eye(10), 5)[1, 1] == 1.0
 
 
 def test_recorded_planner_inputs_replay_to_the_same_actions():

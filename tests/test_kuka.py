@@ -178,11 +178,11 @@ def test_pip_trains_on_kuka_states_and_plays_through_psi(tmp_path):
 
 
 def test_episode_gif_films_the_expert(tmp_path):
-    from adapters.alfred.expert import ExpertReplay
+    from film_pip.planners.expert import ExpertPlanner
     from adapters.kuka.render import episode_gif
     from adapters.kuka.world import KukaWorld
 
-    out, result = episode_gif(KukaWorld(), ExpertReplay(), generate_episode("rearrange", "single", 0, 2),
+    out, result = episode_gif(KukaWorld(), ExpertPlanner(), generate_episode("rearrange", "single", 0, 2),
                               tmp_path / "ep.gif", frame_every=240)
     assert out.stat().st_size > 10_000 and result["satisfied"] == result["total"] == 2
 

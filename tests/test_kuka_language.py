@@ -8,8 +8,8 @@ import pytest
 import torch
 
 from adapters.kuka import grammar
-from adapters.kuka.episodes import (COLOURS, COMPLEX_BELOW, COMPLEX_ON_TOP, DEV_BELOW, DEV_ON_TOP,
-                                    generate_episode, simple_instruction)
+from adapters.kuka.episodes import COLOURS, generate_episode
+from adapters.kuka.phrasings import COMPLEX_BELOW, COMPLEX_ON_TOP, DEV_BELOW, DEV_ON_TOP, simple_instruction
 
 PAIRS = [(t, b) for t in COLOURS for b in COLOURS if t != b]
 HELD_OUT_TEMPLATES = COMPLEX_ON_TOP + COMPLEX_BELOW + DEV_ON_TOP + DEV_BELOW
@@ -134,3 +134,4 @@ def test_role_labels_land_on_the_colour_tokens_of_their_own_sentence(minilm_enco
     words = minilm_encoder.tokenizer.convert_ids_to_tokens(minilm_encoder.tokenizer(text)["input_ids"])
     assert {w: [r for w2, r in zip(words, roles.tolist()) if w2 == w] for w in ("red", "blue", "green", "put")} == {
         "red": [0, 0], "blue": [5], "green": [3], "put": [-1]}
+

@@ -13,7 +13,7 @@ import torch
 from click.testing import CliRunner
 
 from adapters.alfred.episodes import AlfredEpisode
-from adapters.alfred.geometry import MapFrame, Pose
+from adapters.film.geometry import MapFrame, Pose
 from adapters.alfred.scene import SceneMap
 from adapters.replica.record import record_episode
 from adapters.replica.recording import Recording, RecordingError
@@ -22,9 +22,7 @@ from adapters.replica.world import ReplicaWorld, ReplicaWorldConfig
 from film_pip import registry
 from film_pip.config import ConfigError, load_config
 from film_pip.planners import build_planner
-from film_pip.types import SPECIAL_LABELS
 from mapping import depth_to_points
-from mapping.canvas import SPECIAL
 
 RECORDINGS = Path(__file__).parent / "data" / "recordings"
 GOLDEN = json.loads((RECORDINGS / "golden.json").read_text())
@@ -40,10 +38,6 @@ def small_scene() -> SceneMap:
     x, z = (frame.r0 - counter[0]) * 0.25, (frame.c0 + counter[1]) * 0.25
     key = ("Apple", counter)
     return SceneMap(frame, free, [key], {key: (2, 2)}, {key: (x, 0.95, z)})
-
-
-def test_special_labels_of_mapping_and_core_agree():
-    assert SPECIAL == SPECIAL_LABELS
 
 
 def test_replica_renders_what_back_projects_onto_its_boxes():
@@ -239,8 +233,6 @@ def test_replica_palette_keeps_every_alfred_type_apart_in_chromaticity():
     assert gap.min() > 0.06 and colours.max() <= 0.92
 
 
-@pytest.mark.skipif(not (Path(__file__).resolve().parents[2] / "shared" / "alfred" / "json_2.1.0").is_dir(),
-                    reason="ALFRED data not beside the checkout")
 def test_closed_loop_plays_live_frames_under_the_map_level_rules(tmp_path):
     from adapters.alfred.data import AlfredDataError, iter_trajectories
     from adapters.alfred.episodes import EpisodeError, build_episodes
@@ -261,7 +253,7 @@ def test_closed_loop_plays_live_frames_under_the_map_level_rules(tmp_path):
 def test_the_map_level_camera_view_sees_what_the_replica_camera_sees():
     from adapters.alfred.data import AlfredDataError, iter_trajectories
     from adapters.alfred.episodes import EpisodeError, build_episodes
-    from adapters.alfred.geometry import integrate
+    from adapters.film.geometry import integrate
     from adapters.alfred.visibility import CameraView, RayView
     from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
 

@@ -1,1 +1,1 @@
-"""ALFRED navigation from ALFRED's own data, at map level (DESIGN.md 6.3)."""
+"""ALFRED navigation from ALFRED's own data, at map level (docs/worlds.md)."""

@@ -1,4 +1,4 @@
-"""ALFRED navigation episodes (DESIGN.md 6.3, format 1): built from trajectories, read per line.
+"""ALFRED navigation episodes (docs/worlds.md, format 1): built from trajectories, read per line.
 
 One episode per GotoLocation subgoal and annotation. Its expert actions are that subgoal's moves
 (MoveAhead, RotateLeft, RotateRight); its Look* actions do not change the pose on the map and are
@@ -12,10 +12,10 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from adapters.alfred.data import AlfredDataError, ObjectId, Trajectory
-from adapters.alfred.geometry import MOVES, Pose, integrate
+from adapters.film.geometry import MOVES, Pose, integrate
 from film_pip.episode_files import EpisodeError, parse_line, read_lines
 
 FORMAT = 1
@@ -58,6 +58,13 @@ class AlfredEpisode(BaseModel):
     target: TargetSpec
     expert_actions: list[Literal["MoveAhead", "RotateLeft", "RotateRight"]]
     max_steps: int = Field(MAX_STEPS, ge=1)
+
+    @field_validator("expert_actions", mode="before")
+    @classmethod
+    def _drop_look(cls, actions):
+        """ALFRED's own sequences hold LookUp / LookDown: they move nothing on the map, so they neither
+        fail the line nor count towards the expert's path length."""
+        return [a for a in actions if a not in ("LookUp", "LookDown")] if isinstance(actions, list) else actions
 
     @property
     def trajectory_key(self) -> str:

@@ -15,7 +15,7 @@ from scipy import ndimage
 
 from adapters.alfred.data import FloorPlan, ObjectId, Trajectory
 from adapters.alfred.episodes import expert_poses
-from adapters.alfred.geometry import STEP, MapFrame, Pose
+from adapters.film.geometry import STEP, MapFrame, Pose
 from film_pip.grid import line_cells
 
 WALL_HEIGHT = 2.5

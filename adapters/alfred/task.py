@@ -7,17 +7,16 @@ import math
 import numpy as np
 
 from adapters.alfred.episodes import AlfredEpisode
-from adapters.alfred.geometry import Pose, heading_error
+from adapters.film.geometry import FILM_CELLS, Pose, heading_error
 from adapters.alfred.scene import SceneMap
 from adapters.alfred.visibility import CameraView, RayView
 
-FILM_SCALE = 5  # FILM's 5 cm cells per 25 cm canvas cell
 SUCCESS_RADIUS_M = 1.5
 SUCCESS_HEADING_DEG = 45.0
 
 
 class AlfredNavTask:
-    """DESIGN.md 6.3's rules: MoveAhead only onto a free cell (else a collision, the agent stays),
+    """The map-level rules (docs/worlds.md): MoveAhead only onto a free cell (else a collision, the agent stays),
     rotations by 90 degrees, and success = Stop within 1.5 m of the target, facing its quadrant."""
 
     def __init__(self, episode: AlfredEpisode, scene: SceneMap, observability: str = "partial",
@@ -106,14 +105,14 @@ class AlfredNavTask:
 
     def planner_inputs(self, categories: list[str]) -> dict:
         """FILM's ``planner_inputs`` at 5 cm: the 48 x 48 knowledge upsampled x5, FILM's pose."""
-        up = lambda a: np.kron(a.astype(np.float32), np.ones((FILM_SCALE, FILM_SCALE), np.float32))  # noqa: E731
+        up = lambda a: np.kron(a.astype(np.float32), np.ones((FILM_CELLS, FILM_CELLS), np.float32))  # noqa: E731
         obstacles = self.observed & ~self.scene.free
         # A non-free 25 cm cell is drawn as its centre 5 cm cell: ALFRED's reachable grid already keeps
         # the agent's radius off the furniture, so whole blocks plus FILM's own dilation would close
         # every one-cell corridor. After FILM's dilation the centres join into solid walls again.
-        obstacle_map = np.zeros((self.scene.size * FILM_SCALE,) * 2, np.float32)
-        obstacle_map[FILM_SCALE // 2::FILM_SCALE, FILM_SCALE // 2::FILM_SCALE] = obstacles
-        size = self.scene.size * FILM_SCALE
+        obstacle_map = np.zeros((self.scene.size * FILM_CELLS,) * 2, np.float32)
+        obstacle_map[FILM_CELLS // 2::FILM_CELLS, FILM_CELLS // 2::FILM_CELLS] = obstacles
+        size = self.scene.size * FILM_CELLS
         sem = np.zeros((len(categories), size, size), np.float32)
         index = {c: i for i, c in enumerate(categories)}
         goal = np.zeros((size, size), np.float32)
@@ -124,10 +123,10 @@ class AlfredNavTask:
             if kind == self.episode.target.type:
                 goal[footprint] = 1.0
         r, c = self.cell
-        half = FILM_SCALE // 2
+        half = FILM_CELLS // 2
         return {
             "map_pred": obstacle_map, "exp_pred": up(self.observed),
-            "pose_pred": np.array([(c * FILM_SCALE + half) * 0.05, (r * FILM_SCALE + half) * 0.05,
+            "pose_pred": np.array([(c * FILM_CELLS + half) * 0.05, (r * FILM_CELLS + half) * 0.05,
                                    self.scene.frame.film_o(self.pose.rotation), 0, size, 0, size], np.float32),
             "goal": goal, "found_goal": int(goal.any()), "wait": False, "sem_map_pred": sem,
         }
@@ -136,7 +135,7 @@ class AlfredNavTask:
         """An object's pixels on FILM's 5 cm map: 3 x 3 around its position, kept inside its 25 cm
         cell, so that the canvas (pooled x5) still holds it in exactly that cell while its centre
         tells which side of the cell it is on."""
-        sr, sc = self.scene.sub_cells.get((kind, cell), (FILM_SCALE // 2, FILM_SCALE // 2))
-        rows = slice(cell[0] * FILM_SCALE + max(sr - 1, 0), cell[0] * FILM_SCALE + min(sr + 2, FILM_SCALE))
-        cols = slice(cell[1] * FILM_SCALE + max(sc - 1, 0), cell[1] * FILM_SCALE + min(sc + 2, FILM_SCALE))
+        sr, sc = self.scene.sub_cells.get((kind, cell), (FILM_CELLS // 2, FILM_CELLS // 2))
+        rows = slice(cell[0] * FILM_CELLS + max(sr - 1, 0), cell[0] * FILM_CELLS + min(sr + 2, FILM_CELLS))
+        cols = slice(cell[1] * FILM_CELLS + max(sc - 1, 0), cell[1] * FILM_CELLS + min(sc + 2, FILM_CELLS))
         return rows, cols

@@ -22,10 +22,10 @@ from tqdm.auto import tqdm
 from adapters.alfred.data import (AlfredDataError, floor_plan_of, iter_trajectories, load_floor_plan,
                                  trajectory_files)
 from adapters.alfred.episodes import AlfredEpisode, EpisodeError, build_episodes, read_episodes
-from adapters.alfred.geometry import integrate
+from adapters.film.geometry import integrate
 from adapters.alfred.scene import build_scene
 from adapters.alfred.task import AlfredNavTask
-from adapters.alfred.world import view_of
+from adapters.alfred.visibility import view_of
 from adapters.film.planner import canvas_request, instruction_of
 from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import gaussian_blob

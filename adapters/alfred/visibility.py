@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from adapters.alfred.geometry import STEP
+from adapters.film.geometry import STEP
 from adapters.alfred.scene import SceneMap, Surfaces, object_size
 from film_pip.grid import line_cells
 from mapping.camera import camera_axes
@@ -148,3 +148,11 @@ class CameraView:
         r = (tr[None, :] + signs[:, :1] * half[None, :]).ravel()
         c = (tc[None, :] + signs[:, 1:] * half[None, :]).ravel()
         return self.sees(height, cell, film_o, r, c, np.tile(z, len(signs))).reshape(len(signs), -1).any(0)
+
+
+def view_of(c, training: bool = False) -> CameraView | RayView:
+    """The view an ALFRED world config asks for (``visibility``, or ``train_visibility`` for training
+    canvases), with its field of view, range and camera pose."""
+    if (c.train_visibility if training else c.visibility) == "camera":
+        return CameraView(c.fov_degrees, c.view_range_m, c.camera_height_m, c.camera_pitch_deg)
+    return RayView(c.fov_degrees, c.view_range_m, c.see_into_m)

@@ -1,4 +1,4 @@
-"""ALFRED navigation at map level (DESIGN.md 6.3) as a film-pip world: episodes, play and scoring.
+"""ALFRED navigation at map level (docs/worlds.md) as a film-pip world: episodes, play and scoring.
 
 Every backend plays through the FILM planner slot (``adapters.film.FILMPlanner``): the world
 renders FILM's ``planner_inputs`` from what the agent has seen, the slot answers a FILM action id.
@@ -15,16 +15,20 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from adapters.alfred.data import AlfredDataError, load_floor_plan, load_trajectory, resolve_root
-from adapters.alfred.episodes import AlfredEpisode, EpisodeError, read_episodes
+from adapters.alfred import commands
+from adapters.alfred.data import AlfredDataError, iter_trajectories, load_floor_plan, load_trajectory, resolve_root
+from adapters.alfred.episodes import AlfredEpisode, EpisodeError, build_episodes, episode_line, read_episodes
 from adapters.alfred.scene import SceneMap, build_scene
-from adapters.alfred.visibility import CameraView, RayView
+from adapters.alfred.visibility import view_of
 from adapters.alfred.task import SUCCESS_RADIUS_M, AlfredNavTask
+from adapters.alfred.training import training_set
 from adapters.film.conventions import ACTION_NAMES
 from adapters.film.arrival import ArrivalConfig
 from adapters.film.search import SearchConfig
 from film_pip.config import TypedConfig
 from film_pip.episode_files import evaluate_episodes
+from film_pip.world import World
+from film_pip.planners.expert import ExpertPlanner
 
 
 class AlfredNavWorldConfig(TypedConfig):
@@ -83,15 +87,30 @@ class AlfredNavWorldConfig(TypedConfig):
         return self
 
 
-def view_of(c: AlfredNavWorldConfig, training: bool = False) -> CameraView | RayView:
-    if (c.train_visibility if training else c.visibility) == "camera":
-        return CameraView(c.fov_degrees, c.view_range_m, c.camera_height_m, c.camera_pitch_deg)
-    return RayView(c.fov_degrees, c.view_range_m, c.see_into_m)
-
-
-class AlfredNavWorld:
+class AlfredNavWorld(World):
     config_class = AlfredNavWorldConfig
     name = "alfred_nav"
+    capabilities = frozenset({"training_set", "quick_eval"})
+
+    @classmethod
+    def commands(cls) -> list:
+        return [("episodes", commands.episodes_command)]
+
+    def reference_planner(self):
+        return ExpertPlanner()
+
+    def episode_line(self, episode: AlfredEpisode) -> str:
+        return episode_line(episode)
+
+    def example_episodes(self, n: int) -> list[AlfredEpisode]:
+        """The first n episodes of the valid_unseen split."""
+        out: list[AlfredEpisode] = []
+        for traj in iter_trajectories("valid_unseen", self.config.alfred_root):
+            if not isinstance(traj, AlfredDataError):
+                out += [e for e in build_episodes(traj) if not isinstance(e, EpisodeError)]
+            if len(out) >= n:
+                break
+        return out[:n]
 
     def __init__(self, config: AlfredNavWorldConfig | None = None):
         self.config = config or AlfredNavWorldConfig()
@@ -113,7 +132,6 @@ class AlfredNavWorld:
         return AlfredNavTask(episode, self.scene(episode), self.config.observability, view_of(self.config))
 
     def training_set(self, data, log=print):
-        from adapters.alfred.training import training_set
         return training_set(self, data, log)
 
     def quick_eval(self, planner, n: int, seed: int, otf) -> dict:
@@ -144,7 +162,7 @@ class AlfredNavWorld:
         from adapters.film.planner import FILMPlanner
 
         task = self.make_task(episode)
-        if getattr(planner, "replays_expert", False):
+        if isinstance(planner, ExpertPlanner):
             for action in episode.expert_actions[: episode.max_steps - 1]:
                 task.step(action)
             if not task.done:

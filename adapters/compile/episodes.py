@@ -1,4 +1,4 @@
-"""The CompILE episode and result files (DESIGN.md 6.1, format 1), read and validated per line."""
+"""The CompILE episode and result files (docs/worlds.md, format 1), read and validated per line."""
 
 from __future__ import annotations
 

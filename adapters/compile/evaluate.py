@@ -1,4 +1,4 @@
-"""Run a planner over CompILE episodes and score them (DESIGN.md 6.1 metrics).
+"""Run a planner over CompILE episodes and score them (docs/worlds.md's metrics).
 
 Result lines follow the public format exactly and are appended and flushed per episode. The
 paper's plan metrics need the painted plan, which a result line does not carry, so they go to a

@@ -1,4 +1,4 @@
-"""Seeded CompILE episode generators for MO1G and P-MO2G (DESIGN.md 6.1)."""
+"""Seeded CompILE episode generators for MO1G and P-MO2G (docs/worlds.md)."""
 
 from __future__ import annotations
 

@@ -15,7 +15,7 @@ def canvas_specials(mark_visited: bool) -> list[str]:
 
 
 class CompileTask:
-    """The world's rules (DESIGN.md 6.1).
+    """The world's rules (docs/worlds.md).
 
     A move into an obstacle or off the grid is refused: the agent stays and a collision is
     counted, which fails the episode. Entering the target cell ends the episode at once.

@@ -8,12 +8,17 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from adapters.compile.episodes import Episode, EpisodeError, read_episodes
+from adapters.compile import commands
+from adapters.compile.episodes import Episode, EpisodeError, episode_line, read_episodes
+from adapters.compile.evaluate import evaluate
 from adapters.compile.generator import VOCABULARY, generate_episodes
 from adapters.compile.task import CompileTask, canvas_specials
-from film_pip.config import DataConfig, TypedConfig
+from film_pip.config import DataConfig, OnTheFlyConfig, TypedConfig
 from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import gaussian_blob, in_grid, move_action, step_cell
+from film_pip.world import World
+
+DEMO_CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
 class CompileWorldConfig(TypedConfig):
@@ -28,12 +33,24 @@ class CompileWorldConfig(TypedConfig):
     mark_visited: bool = Field(False, description="show the agent's trail as 'visited' cells")
 
 
-class CompileWorld:
+class CompileWorld(World):
     config_class = CompileWorldConfig
     name = "compile"
+    capabilities = frozenset({"generate", "training_set", "quick_eval", "plan", "viz", "demo"})
 
     def __init__(self, config: CompileWorldConfig | None = None):
         self.config = config or CompileWorldConfig()
+
+    @classmethod
+    def commands(cls) -> list:
+        return [("episodes", commands.episodes_command)]
+
+    def reference_planner(self):
+        from film_pip.planners.oracle import OraclePlanner
+        return OraclePlanner()
+
+    def episode_line(self, episode: Episode) -> str:
+        return episode_line(episode)
 
     def generate(self, n: int, seed: int, phrasings: str = "canonical") -> list[Episode]:
         c = self.config
@@ -120,13 +137,26 @@ class CompileWorld:
     def read(self, path: str | Path):
         return read_episodes(path)
 
-    def evaluate(self, planner, items, otf, **kwargs) -> dict:
-        from adapters.compile.evaluate import evaluate
-        return evaluate(planner, items, otf, make_task=self.make_task, **kwargs)
+    def evaluate(self, planner, items, otf=None, **kwargs) -> dict:
+        return evaluate(planner, items, otf or OnTheFlyConfig(), make_task=self.make_task, **kwargs)
 
-    def quick_eval(self, planner, n: int, seed: int, otf) -> dict:
+    def plan_once(self, planner, episode: Episode, picture: str | Path) -> dict:
+        return commands.plan_once(self.make_task(episode), planner, picture)
+
+    def draw_results(self, results, episodes, out_dir, limit: int = 20, gif: bool = False, log=print) -> list[Path]:
+        return commands.draw_results(results, episodes, out_dir, limit, gif, log)
+
+    def demo(self, out_dir: str | Path, n: int, seed: int, echo=print) -> dict:
+        """The shipped planner of this setting (``configs/compile-<setting>.yaml``) on n fresh episodes."""
+        from film_pip.config import load_config
+        from film_pip.planners import build_planner
+
+        cfg = load_config(DEMO_CONFIGS / f"compile-{self.config.setting}.yaml")
+        world = CompileWorld(cfg.world)
+        return commands.demo(world, build_planner(cfg.planner), cfg.onthefly, out_dir, n, seed, echo)
+
+    def quick_eval(self, planner, n: int, seed: int, otf=None) -> dict:
         """Executed SR on n fresh held-out episodes, for learning curves."""
-        from adapters.compile.evaluate import evaluate
-        s = evaluate(planner, self.generate(n, seed, "canonical"), otf, batch_size=n, progress=False,
-                     make_task=self.make_task)
+        s = evaluate(planner, self.generate(n, seed, "canonical"), otf or OnTheFlyConfig(), batch_size=n,
+                     progress=False, make_task=self.make_task)
         return {"executed_sr": round(s["executed_sr"], 2), "path_f1": round(s["path_f1"], 2)}

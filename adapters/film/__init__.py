@@ -1,4 +1,4 @@
-"""The FILM planner slot: a drop-in for ``Sem_Exp_Env_Agent_Thor._plan`` (DESIGN.md 5)."""
+"""The FILM planner slot: a drop-in for ``Sem_Exp_Env_Agent_Thor._plan`` (docs/architecture.md)."""
 
 from adapters.film.planner import FILMPlanner
 

@@ -1,4 +1,4 @@
-"""FILM's conventions (DESIGN.md 5): action ids, pose to cell, and the turn rule.
+"""FILM's conventions (docs/architecture.md): action ids, pose to cell, and the turn rule.
 
 - 5 cm cells; ``pose_pred`` = [x_m, y_m, o_deg, gx1, gx2, gy1, gy2];
 - start cell = [int(y*100/5 - gx1), int(x*100/5 - gy1)];

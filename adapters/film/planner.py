@@ -32,6 +32,7 @@ from pydantic import BaseModel
 from adapters.film.conventions import (MOVE_AHEAD, ROTATE_LEFT, STOP, face_heading, face_then_stop, pose_to_cell,
                                        turn_or_go)
 from adapters.film.fmm_backend import FILMFMM
+from adapters.film.geometry import FILM_CELLS
 from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
 from adapters.film.search import SearchConfig, best_look, frontier_leg
 from film_pip.grid import in_grid
@@ -39,7 +40,6 @@ from film_pip.planners.base import Planner, build_planner
 from mapping.canvas import pool_max
 from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
 
-POOL = 5  # 5 cm FILM cells per 25 cm canvas cell
 
 
 def humanize(category: str) -> str:
@@ -59,10 +59,10 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
     """FILM's planner_inputs as a 48 x 48 PlanRequest (labels, passable, agent, observed);
     ``blocked`` cells (where a move failed) are obstacles whatever the map says."""
     (row, col), heading = pose_to_cell(inputs["pose_pred"])
-    obstacle = pool_max(np.asarray(inputs["map_pred"], np.float32)) >= 0.5
+    obstacle = pool_max(np.asarray(inputs["map_pred"], np.float32), FILM_CELLS) >= 0.5
     if blocked is not None:
         obstacle |= blocked
-    explored = pool_max(np.asarray(inputs.get("exp_pred", np.ones_like(inputs["map_pred"])), np.float32)) >= 0.5
+    explored = pool_max(np.asarray(inputs.get("exp_pred", np.ones_like(inputs["map_pred"])), np.float32), FILM_CELLS) >= 0.5
     if visited is not None:
         obstacle &= ~visited  # a cell the agent stood on is free, whatever the map says
     words = [humanize(c) for c in categories]
@@ -72,10 +72,10 @@ def canvas_request(inputs: dict, categories: list[str], instruction: str,
     labels[obstacle] = ids[OBSTACLE]
     sem = inputs.get("sem_map_pred")
     if sem is not None and len(categories):
-        pooled = pool_max(np.asarray(sem, np.float32)) >= 0.5
+        pooled = pool_max(np.asarray(sem, np.float32), FILM_CELLS) >= 0.5
         for k, name in enumerate(words[: pooled.shape[0]]):
             labels[pooled[k]] = ids[name]
-    agent = (row // POOL, col // POOL)
+    agent = (row // FILM_CELLS, col // FILM_CELLS)
     labels[agent] = ids[AGENT]
     labels[~explored] = ids[UNKNOWN]
     passable = ~obstacle
@@ -150,8 +150,8 @@ class FILMPlanner:
 
     # -- grid backends on the 48 x 48 canvas ---------------------------------------------------
     def _grid_step(self, inputs: dict, cell: tuple[int, int], heading: float) -> int:
-        canvas_cell = (cell[0] // POOL, cell[1] // POOL)
-        shape = tuple(s // POOL for s in np.asarray(inputs["map_pred"]).shape)
+        canvas_cell = (cell[0] // FILM_CELLS, cell[1] // FILM_CELLS)
+        shape = tuple(s // FILM_CELLS for s in np.asarray(inputs["map_pred"]).shape)
         if self.visited is None or self.visited.shape != shape:
             self.visited, self.blocked = np.zeros(shape, bool), np.zeros(shape, bool)
         self.visited[canvas_cell] = True
@@ -196,7 +196,7 @@ class FILMPlanner:
             turn = self._stop_look(request, heading)
             if turn is not None:
                 return turn
-            instances = weighted_instances(pool_max(goal), goal, self.plan_obj, request.agent, POOL)
+            instances = weighted_instances(pool_max(goal, FILM_CELLS), goal, self.plan_obj, request.agent, FILM_CELLS)
             stand = stand_for(request.passable, request.agent, instances, heading, self.arrival.reach_m,
                               self.arrival.hedge_reach_m)
             if stand is not None:
@@ -208,7 +208,7 @@ class FILMPlanner:
                     self.route, self.route_end = leg, leg[-1]
                     return self._towards(self.route[0], cell, heading)
             top = max(instances, key=lambda inst: inst.weight).mask
-            return face_then_stop(goal & np.kron(top, np.ones((POOL, POOL), bool)), cell, heading)
+            return face_then_stop(goal & np.kron(top, np.ones((FILM_CELLS, FILM_CELLS), bool)), cell, heading)
         if self.look_turns < 3:
             turn = self._look_turn(request, heading)
             if turn is not None:
@@ -262,4 +262,4 @@ class FILMPlanner:
     @staticmethod
     def _towards(waypoint: tuple[int, int], cell: tuple[int, int], heading: float) -> int:
         """FILM's turn rule towards a canvas cell's centre, in FILM's 5 cm cells."""
-        return turn_or_go(heading, cell, (waypoint[0] * POOL + POOL // 2, waypoint[1] * POOL + POOL // 2))
+        return turn_or_go(heading, cell, (waypoint[0] * FILM_CELLS + FILM_CELLS // 2, waypoint[1] * FILM_CELLS + FILM_CELLS // 2))

@@ -1,4 +1,4 @@
-"""The pybullet Kuka world: block stacking and rearrangement from language constraints (DESIGN.md 6.2)."""
+"""The pybullet Kuka world: block stacking and rearrangement from language constraints (docs/worlds.md)."""
 
 from adapters.kuka.env import KukaEnv, register_envs
 

@@ -21,7 +21,7 @@ import re
 from collections.abc import Iterable, Iterator
 from functools import lru_cache
 
-from adapters.kuka.episodes import COMPLEX_BELOW, COMPLEX_ON_TOP, DEV_BELOW, DEV_ON_TOP
+from adapters.kuka.phrasings import COMPLEX_BELOW, COMPLEX_ON_TOP, DEV_BELOW, DEV_ON_TOP
 
 # how a cube is named; {c} is its colour
 NOUNS = ["the {c} cube", "{c} cube", "the {c} block", "{c} block", "{c}", "the {c} one", "the {c}",

@@ -1,4 +1,4 @@
-"""DESIGN.md 6.2's metric: a constraint [top, bottom] holds when both cubes are released and at rest,
+"""Table 3's metric (docs/worlds.md): a constraint [top, bottom] holds when both cubes are released and at rest,
 their xy offset is under half a cube, and top is 0.75 to 1.25 cube sizes above bottom."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The pybullet scene of DESIGN.md 6.2: plane, Kuka iiwa, four 5 cm cubes, and pick-and-place moves.
+"""The pybullet scene of docs/worlds.md: plane, Kuka iiwa, four 5 cm cubes, and pick-and-place moves.
 
 DIRECT mode, no GUI. The tool tip (the end of the last link, pointing down) is driven to inverse-kinematics targets by position control;
 a grasp is a fixed constraint between the end effector and the cube (as in Diffuser's Kuka

@@ -64,7 +64,7 @@ class KukaTask:
         return [self.episode.instructions[self.episode.constraints.index(c)] for c in self.visible_constraints()]
 
     def holds(self, top: str, bottom: str) -> bool:
-        """Whether [top, bottom] holds now (DESIGN.md 6.2's rule)."""
+        """Whether [top, bottom] holds now (docs/worlds.md's rule)."""
         blocks = self.blocks()
         return pair_holds(blocks[top], blocks[bottom])
 

@@ -101,9 +101,9 @@ def recovery_states(episode, rng: random.Random, ties: str = "colour", tries: in
     return []
 
 
-def _add_state(builder: DatasetBuilder, blocks: dict, sentences: list, visible: list, top: str,
-               bottom: str | None, text_kind: str) -> None:
-    labels, names = label_canvas(blocks)
+def expert_paint(blocks: dict, top: str, bottom: str | None) -> tuple[np.ndarray, np.ndarray]:
+    """The plan of moving ``top`` onto ``bottom`` (``TABLE``: the expert's table spot): the path from the
+    cube to the place, 4-connected and canonical, over the cube's cells; the goal on the place's cells."""
     place_xy = table_spot(blocks, top) if bottom is TABLE else blocks[bottom][:2]
     start, end = cell_of(*blocks[top][:2]), cell_of(*place_xy)
     path = np.zeros((SIZE, SIZE), np.uint8)
@@ -114,6 +114,13 @@ def _add_state(builder: DatasetBuilder, blocks: dict, sentences: list, visible: 
     goal = np.zeros((SIZE, SIZE), np.float32)
     for cell in footprint(*place_xy):
         goal[cell] = 1.0
+    return path, goal
+
+
+def _add_state(builder: DatasetBuilder, blocks: dict, sentences: list, visible: list, top: str,
+               bottom: str | None, text_kind: str) -> None:
+    labels, names = label_canvas(blocks)
+    path, goal = expert_paint(blocks, top, bottom)
     roles = role_spans(sentences, visible) if text_kind == "language" else None
     builder.add(labels, names, planner_text(sentences, visible, text_kind), path, goal, roles)
 

@@ -1,4 +1,4 @@
-"""The Kuka world (DESIGN.md 6.2) as a film-pip world: episodes, play with physics, and scoring.
+"""The Kuka world (docs/worlds.md) as a film-pip world: episodes, play with physics, and scoring.
 
 A planner paints one plan per pick-and-place on the 24 x 24 canvas of the current scene, from the
 sentences it may see; psi reads the cube to pick and the cube to place it on from the paint and
@@ -17,15 +17,20 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from adapters.kuka import commands
 from adapters.kuka.canvas import SIZE, cell_of, label_canvas
 from adapters.kuka.episodes import EpisodeError, KukaEpisode, generate_episode, read_episodes
 from adapters.kuka.instructions import planner_text
 from adapters.kuka.psi import read_plan
 from adapters.kuka.sim import KukaScene
 from adapters.kuka.task import KukaTask, expert_move
+from adapters.kuka.expert import next_move
+from adapters.kuka.training import expert_paint, training_set
 from film_pip.config import TypedConfig
 from film_pip.episode_files import evaluate_episodes
-from film_pip.types import PlanRequest
+from film_pip.planners.expert import ExpertPlanner
+from film_pip.types import Plan, PlanRequest
+from film_pip.world import World
 
 
 class KukaWorldConfig(TypedConfig):
@@ -49,9 +54,10 @@ class KukaWorldConfig(TypedConfig):
                               "the move most of them read wins, the earliest drawn on a tie")
 
 
-class KukaWorld:
+class KukaWorld(World):
     config_class = KukaWorldConfig
     name = "kuka"
+    capabilities = frozenset({"generate", "training_set", "quick_eval", "plan"})
 
     def __init__(self, config: KukaWorldConfig | None = None):
         self.config = config or KukaWorldConfig()
@@ -63,12 +69,37 @@ class KukaWorld:
             self._scene = KukaScene()
         return self._scene
 
+    @classmethod
+    def commands(cls) -> list:
+        return [("episodes", commands.episodes_command)]
+
+    def reference_planner(self):
+        return ExpertPlanner()
+
     def read(self, path: str | Path):
         return read_episodes(path)
 
+    def generate(self, n: int, seed: int) -> list[KukaEpisode]:
+        """n fresh episodes of the configured task and mode, on the simple templates."""
+        return [generate_episode(self.config.task, self.config.mode, i, seed, "simple") for i in range(n)]
+
+    def episode_line(self, episode: KukaEpisode) -> str:
+        return episode.line()
+
     def training_set(self, data, log=print):
-        from adapters.kuka.training import training_set
         return training_set(self, data, log)
+
+    def plan_once(self, planner, episode: KukaEpisode, picture: str | Path) -> dict:
+        """The first move painted for the episode's opening scene (the expert's, painted as it is
+        taught, for ``planner.type=expert``), drawn with the move psi reads from it."""
+        task = KukaTask(episode, self.scene, self.config.expert_order)
+        blocks = task.blocks()
+        if isinstance(planner, ExpertPlanner):
+            path, goal = expert_paint(blocks, *next_move(task.build_order, blocks))
+            plan = Plan(path_map=path.astype(np.float32), goal_map=goal, waypoints=[], actions=[])
+        else:
+            plan = planner.plan(self.request(task))
+        return commands.plan_once(episode, blocks, plan, picture)
 
     def request(self, task: KukaTask) -> PlanRequest:
         labels, names = label_canvas(task.blocks())
@@ -79,10 +110,9 @@ class KukaWorld:
     def play(self, planner, episode: KukaEpisode) -> tuple[KukaTask, dict]:
         task = KukaTask(episode, self.scene, self.config.expert_order)
         stats = {"plans": 0, "denoiser_calls": 0, "planning_seconds": 0.0}
-        if hasattr(planner, "reset"):
-            planner.reset({"instruction": " ".join(episode.instructions)})
+        planner.reset({"instruction": " ".join(episode.instructions)})
         while not task.done:
-            if getattr(planner, "replays_expert", False):
+            if isinstance(planner, ExpertPlanner):
                 pick, place = expert_move(task)
             else:
                 started = time.perf_counter()

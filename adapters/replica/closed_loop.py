@@ -1,6 +1,6 @@
 """The full agent live in a replica: render -> perceive -> map -> plan -> act, replanning on the fly.
 
-The rules of an episode are the map-level ones of DESIGN.md 6.3 (``AlfredNavTask``: moves onto
+The rules of an episode are the map-level ones of docs/worlds.md (``AlfredNavTask``: moves onto
 free cells only, success within 1.5 m facing the target); what changes is what the planner is
 shown. Instead of the cells and objects that the map-level view says are visible, it gets the map
 that perception and mapping built from the frames the replica rendered at the poses the agent
@@ -18,7 +18,8 @@ from adapters.alfred.scene import SceneMap
 from adapters.alfred.task import AlfredNavTask
 from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
 from adapters.alfred.world import summarize as summarize_nav
-from adapters.replica.pipeline import FINE, Pipeline
+from adapters.film.geometry import FILM_CELLS
+from adapters.replica.pipeline import Pipeline
 from adapters.replica.scene import FilmCamera, ReplicaScene
 from mapping.canvas import pool_max
 
@@ -38,7 +39,7 @@ class ReplicaNavTask(AlfredNavTask):
         rgb, depth, seg = self.replica.render(self.pose)
         self.render_seconds += time.perf_counter() - started
         self._inputs = self.pipeline.step(rgb, depth, self.pose, seg=seg, instance_labels=self.replica.instance_labels)
-        self.observed = pool_max(self.pipeline.mapper.grid.explored, FINE)  # canvas cells seen, for pictures
+        self.observed = pool_max(self.pipeline.mapper.grid.explored, FILM_CELLS)  # canvas cells seen, for pictures
 
     def planner_inputs(self, categories: list[str]) -> dict:
         return self._inputs

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from adapters.replica.recording import Recording, find_recordings
+from adapters.replica.recording import Recording, find_recordings, resolve
 from perception.learned import STUFF, SegNet, save_segnet
 
 WIDTH = 24
@@ -93,7 +93,6 @@ def pixel_iou(model: SegNet, rgb: np.ndarray, labels: np.ndarray, classes: list[
 
 def train_detector(cfg, resume: bool = False, log=print, progress: bool = True) -> Path:
     from adapters.replica.record import record
-    from adapters.replica.world import resolve
 
     wc, tc = cfg.world, cfg.train
     torch.manual_seed(tc.seed)

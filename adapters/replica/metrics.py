@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from adapters.film.geometry import FILM_CELLS
 from mapping.canvas import pool_max
 from mapping.grid import SemanticGrid
 
@@ -22,7 +23,7 @@ def iou(pred: np.ndarray, true: np.ndarray, region: np.ndarray) -> float | None:
 
 
 def map_scores(grid: SemanticGrid, categories: list[str], obstacle: np.ndarray, classes: dict[str, np.ndarray],
-               pool: int = 5) -> dict:
+               pool: int = FILM_CELLS) -> dict:
     explored = grid.explored
     region = pool_max(explored, pool)
     semantic: dict[str, float] = {}
@@ -41,7 +42,7 @@ def map_scores(grid: SemanticGrid, categories: list[str], obstacle: np.ndarray, 
 
 
 def target_recalled(grid: SemanticGrid, categories: list[str], target_type: str, target_cell: tuple[int, int],
-                    pool: int = 5) -> bool:
+                    pool: int = FILM_CELLS) -> bool:
     if target_type not in categories:
         return False
     layer = pool_max(grid.semantic[categories.index(target_type)], pool)

@@ -1,4 +1,4 @@
-"""One step of the egocentric pipeline (DESIGN.md 2): frame -> perception -> mapping -> FILM's
+"""One step of the egocentric pipeline (docs/architecture.md): frame -> perception -> mapping -> FILM's
 ``planner_inputs``, with the time each stage took.
 
 The modules come from config sections through the registries (``film_pip.detectors``,
@@ -14,13 +14,12 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from adapters.alfred.geometry import MapFrame, Pose
+from adapters.film.geometry import FILM_CELLS, MapFrame, Pose
 from adapters.replica.scene import film_geometry
 from film_pip import registry
 from film_pip.config import typed_config
 from mapping import Intrinsics, SemanticMapper, camera_to_world
 
-FINE = 5  # FILM's 5 cm cells per 25 cm canvas cell
 
 
 def build_module(section: str, reg: registry.Registry, spec: BaseModel | dict[str, Any]):
@@ -40,7 +39,7 @@ class Pipeline:
         self.frame, self.intrinsics = frame, intrinsics
         self.categories, self.goal_type = list(categories), goal_type
         self.camera_height, self.horizon_deg = camera_height, horizon_deg
-        self.geometry = film_geometry(frame, FINE)
+        self.geometry = film_geometry(frame, FILM_CELLS)
         self.mapper = SemanticMapper(self.geometry, self.categories, intrinsics, band, voxel, max_range)
         self.seconds: dict[str, float] = defaultdict(float)
         self.steps = 0
@@ -67,10 +66,10 @@ class Pipeline:
         if self.goal_type in self.mapper.index:
             goal = grid.semantic[self.mapper.index[self.goal_type]].astype(np.float32)
         r, c = self.frame.cell(pose.ix, pose.iz)
-        half = FINE // 2
+        half = FILM_CELLS // 2
         return {
             "map_pred": grid.obstacle.astype(np.float32), "exp_pred": grid.explored.astype(np.float32),
-            "pose_pred": np.array([(c * FINE + half) * 0.05, (r * FINE + half) * 0.05,
+            "pose_pred": np.array([(c * FILM_CELLS + half) * 0.05, (r * FILM_CELLS + half) * 0.05,
                                    self.frame.film_o(pose.rotation), 0, size, 0, size], np.float32),
             "goal": goal, "found_goal": int(goal.any()), "wait": False,
             "sem_map_pred": grid.semantic.astype(np.float32),

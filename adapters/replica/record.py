@@ -10,7 +10,7 @@ from tqdm.auto import tqdm
 
 from adapters.alfred.data import AlfredDataError, iter_trajectories, load_floor_plan, resolve_root
 from adapters.alfred.episodes import AlfredEpisode, EpisodeError, build_episodes
-from adapters.alfred.geometry import integrate
+from adapters.film.geometry import integrate
 from adapters.alfred.scene import SceneMap, build_scene
 from adapters.replica.recording import write_frame, write_meta
 from adapters.replica.scene import FilmCamera, ReplicaScene

@@ -1,4 +1,4 @@
-"""Recorded egocentric episodes (DESIGN.md 6.4), format 1.
+"""Recorded egocentric episodes (docs/formats.md), format 1.
 
 One folder per episode::
 
@@ -24,6 +24,7 @@ import cv2
 import numpy as np
 
 FORMAT = 1
+CHECKOUT = Path(__file__).resolve().parents[2]
 DEPTH_SCALE = 0.001  # metres per depth unit
 
 
@@ -117,6 +118,13 @@ class Recording:
         with np.load(path) as data:
             classes = {k.split("/", 1)[1]: data[k] for k in data.files if k.startswith("class/")}
             return data["obstacle"], classes
+
+
+def resolve(path: str | Path) -> Path:
+    """A recordings path as given, or, where it does not exist from here, beside the checkout (the
+    configs name the shipped ``tests/data/recordings``)."""
+    p = Path(path)
+    return p if p.is_absolute() or p.exists() else CHECKOUT / p
 
 
 def find_recordings(root: str | Path) -> list[Path]:

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from adapters.alfred.geometry import MapFrame, Pose
+from adapters.film.geometry import FILM_CELLS, MapFrame, Pose
 from adapters.film.conventions import ACTION_NAMES, pose_to_cell
 from adapters.film.planner import FILMPlanner
 from adapters.replica.metrics import map_scores, map_statistics, target_recalled
-from adapters.replica.pipeline import FINE, Pipeline
+from adapters.replica.pipeline import Pipeline
 from adapters.replica.recording import Recording, RecordingError
 from adapters.replica.render import map_image, panel
 from mapping import Intrinsics
@@ -68,7 +68,7 @@ def replay(recording: Recording, detector, depth_source, slot: FILMPlanner, gif:
     result = {
         "id": recording.id, "frames": len(recording), **scores,
         "target_in_view": in_view,
-        "target_recalled": target_recalled(pipe.mapper.grid, pipe.categories, target["type"], target_cell, FINE),
+        "target_recalled": target_recalled(pipe.mapper.grid, pipe.categories, target["type"], target_cell, FILM_CELLS),
         "action_agreement": float(np.mean([a == b for a, b in zip(actions, expert)])),
         "map_cells": map_statistics(pipe.mapper.grid, pipe.categories),
         "actions": actions, "expert_actions": expert,

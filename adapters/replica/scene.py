@@ -1,4 +1,4 @@
-"""A pybullet replica of an ALFRED floor plan (DESIGN.md 6.4), rendered by FILM's camera.
+"""A pybullet replica of an ALFRED floor plan (docs/formats.md), rendered by FILM's camera.
 
 - Floor: a slab with its top at Z = 0 (THOR's floor, y = 0).
 - Cells that are not free: boxes, up to ``depth_cells`` (4) from free space, as
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from adapters.alfred.geometry import STEP, MapFrame, Pose
+from adapters.film.geometry import STEP, MapFrame, Pose
 from adapters.alfred.scene import SceneMap, object_centre, object_size
 from adapters.pybullet_client import PybulletClient
 from adapters.replica.palette import STUFF_COLOURS, replica_colour

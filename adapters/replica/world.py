@@ -1,4 +1,4 @@
-"""The egocentric replica world (DESIGN.md 2, 6.4): recorded or live frames -> perception -> mapping
+"""The egocentric replica world (docs/architecture.md, docs/formats.md): recorded or live frames -> perception -> mapping
 -> the FILM planner slot.
 
 - ``film-pip run configs/replay-pip.yaml``: every recording under ``world.recordings`` through the
@@ -17,15 +17,22 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, Field, field_validator
 
+from adapters.alfred.episodes import episode_line, read_episodes
 from adapters.film.arrival import ArrivalConfig
+from adapters.film.fmm_backend import FILMFMM
+from adapters.film.planner import FILMPlanner
 from adapters.film.search import SearchConfig
+from adapters.replica.closed_loop import evaluate_closed_loop
+from adapters.replica.commands import record_command
+from adapters.replica.detector_training import train_detector
 from adapters.replica.pipeline import build_module
-from adapters.replica.recording import Recording, RecordingError, find_recordings
+from adapters.replica.recording import Recording, RecordingError, find_recordings, resolve
+from adapters.replica.replay import replay
 from film_pip import registry
 from film_pip.config import StrictModel, TypedConfig, typed_config
 from film_pip.episode_files import EpisodeError, evaluate_episodes
+from film_pip.world import World
 
-CHECKOUT = Path(__file__).resolve().parents[2]
 
 
 class MappingConfig(StrictModel):
@@ -71,14 +78,25 @@ class ReplicaWorldConfig(TypedConfig):
         return typed_config("world.depth", registry.depth_sources, value)
 
 
-def resolve(path: str) -> Path:
-    p = Path(path)
-    return p if p.is_absolute() or p.exists() else CHECKOUT / p
-
-
-class ReplicaWorld:
+class ReplicaWorld(World):
     config_class = ReplicaWorldConfig
     name = "replica"
+    capabilities = frozenset({"run", "train"})
+
+    @classmethod
+    def commands(cls) -> list:
+        return [(None, record_command)]
+
+    def reference_planner(self):
+        return FILMFMM()
+
+    def episode_line(self, episode) -> str:
+        return episode_line(episode)
+
+    def example_episodes(self, n: int) -> list:
+        """ALFRED navigation episodes, which the closed loop plays live (``evaluate``)."""
+        from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+        return AlfredNavWorld(AlfredNavWorldConfig(alfred_root=self.config.alfred_root)).example_episodes(n)
 
     def __init__(self, config: ReplicaWorldConfig | None = None):
         self.config = config or ReplicaWorldConfig()
@@ -99,9 +117,6 @@ class ReplicaWorld:
             echo=None) -> dict:
         """Replay every recording; one result line each in ``OUTPUT/results.jsonl`` (resumable),
         GIFs beside it, and ``results.summary.json``."""
-        from adapters.film.planner import FILMPlanner
-        from adapters.replica.replay import replay
-
         out = Path(output)
         detector, depth = self.modules()
         slot = (planner if isinstance(planner, FILMPlanner)
@@ -123,15 +138,12 @@ class ReplicaWorld:
 
     def train(self, cfg, resume: bool = False, log=print, progress: bool = True) -> Path:
         """``train.target: world``: train the learned detector (see ``detector_training``)."""
-        from adapters.replica.detector_training import train_detector
         return train_detector(cfg, resume, log, progress)
 
     def read(self, path: str | Path):
-        from adapters.alfred.episodes import read_episodes
         return read_episodes(path)
 
     def evaluate(self, planner, items, otf=None, *, output: str | Path, progress: bool = True, log=None, **_) -> dict:
-        from adapters.replica.closed_loop import evaluate_closed_loop
         return evaluate_closed_loop(self, planner, items, output=output, progress=progress, log=log)
 
 

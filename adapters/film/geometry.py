@@ -1,4 +1,5 @@
-"""ALFRED's 0.25 m grid, poses and moves (DESIGN.md 6.3), and the map frame shared with FILM.
+"""FILM's geometry on ALFRED's 0.25 m grid: poses and moves (docs/worlds.md), the map frame, and
+FILM_CELLS, the 5 cm FILM map cells along each side of a 25 cm canvas cell.
 
 A pose is (x, z, rotation) with x, z multiples of 0.25 m. Rotation 0 faces +z, 90 faces +x.
 MoveAhead moves 0.25 m along the heading; RotateLeft subtracts 90 and RotateRight adds 90.
@@ -16,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 STEP = 0.25
+FILM_CELLS = 5  # FILM's 5 cm map cells per 25 cm canvas cell, along each side
 MOVES = ("MoveAhead", "RotateLeft", "RotateRight")
 ACTIONS = MOVES + ("Stop",)
 # heading (rotation) -> (dx, dz) in grid units
