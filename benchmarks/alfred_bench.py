@@ -15,20 +15,17 @@ import argparse
 import json
 import random
 import re
-import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from adapters.alfred.data import AlfredDataError, iter_trajectories, trajectory_files
+from adapters.alfred.episodes import EpisodeError, build_episodes, episode_line
+from adapters.alfred.world import AlfredNavWorld
+from compile_bench import RESULTS, invocation, machine
+from film_pip.config import load_config
+from film_pip.planners import build_planner
 
-from adapters.alfred.data import AlfredDataError, iter_trajectories, trajectory_files  # noqa: E402
-from adapters.alfred.episodes import EpisodeError, build_episodes, episode_line  # noqa: E402
-from adapters.alfred.world import AlfredNavWorld  # noqa: E402
-from compile_bench import RESULTS, invocation, machine  # noqa: E402
-from film_pip.config import load_config  # noqa: E402
-from film_pip.planners import build_planner  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 EPISODES = ROOT / "benchmarks" / "episodes"
 ROWS = {

@@ -23,12 +23,11 @@ from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+from adapters.compile.world import CompileWorld
+from film_pip.config import load_config
+from film_pip.planners import build_planner
 
-from adapters.compile.world import CompileWorld  # noqa: E402
-from film_pip.config import load_config  # noqa: E402
-from film_pip.planners import build_planner  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 RESULTS = ROOT / "benchmarks" / "results"
 EPISODES = ROOT / "benchmarks" / "episodes"

@@ -21,19 +21,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from adapters.kuka.episodes import generate_episode
+from adapters.kuka.world import KukaWorld
+from compile_bench import RESULTS, invocation, machine, ordered
+from film_pip.config import load_config
+from film_pip.planners import build_planner
 
-from adapters.kuka.episodes import generate_episode  # noqa: E402
-from adapters.kuka.world import KukaWorld  # noqa: E402
-from compile_bench import RESULTS, invocation, machine, ordered  # noqa: E402
-from film_pip.config import load_config  # noqa: E402
-from film_pip.planners import build_planner  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 EPISODES = ROOT / "benchmarks" / "episodes"
 DEFAULT_SEED = 500

@@ -17,21 +17,18 @@ import argparse
 import collections
 import json
 import re
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from adapters.kuka.canvas import support_at
+from adapters.kuka.episodes import COLOURS, generate_episode
+from adapters.kuka.psi import read_plan
+from adapters.kuka.task import KukaTask
+from adapters.kuka.world import KukaWorld
+from compile_bench import RESULTS, invocation, machine
+from film_pip.config import load_config
+from film_pip.planners import build_planner
 
-from adapters.kuka.canvas import support_at  # noqa: E402
-from adapters.kuka.episodes import COLOURS, generate_episode  # noqa: E402
-from adapters.kuka.psi import read_plan  # noqa: E402
-from adapters.kuka.task import KukaTask  # noqa: E402
-from adapters.kuka.world import KukaWorld  # noqa: E402
-from compile_bench import RESULTS, invocation, machine  # noqa: E402
-from film_pip.config import load_config  # noqa: E402
-from film_pip.planners import build_planner  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 SENTENCE = re.compile(r"Stack (\w+) cube (below|on top of) (\w+) cube")
 

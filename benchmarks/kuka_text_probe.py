@@ -27,20 +27,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from adapters.kuka.episodes import COLOURS
+from adapters.kuka.phrasings import COMPLEX_BELOW, COMPLEX_ON_TOP, simple_instruction
+from compile_bench import RESULTS, invocation, machine
+from film_pip.config import load_config
+from film_pip.text_encoders import build_text_encoder
 
-from adapters.kuka.episodes import COLOURS  # noqa: E402
-from adapters.kuka.phrasings import COMPLEX_BELOW, COMPLEX_ON_TOP, simple_instruction  # noqa: E402
-from compile_bench import RESULTS, invocation, machine  # noqa: E402
-from film_pip.config import load_config  # noqa: E402
-from film_pip.text_encoders import build_text_encoder  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 PAIRS = [(t, b) for t in COLOURS for b in COLOURS if t != b]
 SI = [(simple_instruction(t, b, v), t, b) for t, b in PAIRS for v in range(2)]

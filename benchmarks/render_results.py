@@ -267,9 +267,11 @@ def main() -> None:
     lines = ["# film-pip benchmark results", "",
              "Every figure below comes from `benchmarks/` scripts; each section names its command and machine.",
              "Regenerate this file with `python benchmarks/render_results.py` after running the benchmarks.", ""]
-    intro = (ROOT / "benchmarks" / "NOTES.md")
-    if intro.is_file():
-        lines += intro.read_text().strip().splitlines() + [""]
+    notes = ROOT / "benchmarks" / "NOTES.md"
+    if notes.is_file():  # the reading guide only; what was tried and rejected stays in NOTES.md
+        guide = notes.read_text().split("\n## ")[0].strip().splitlines()
+        lines += guide + ["", "What was chosen, tried and rejected, with its evidence, is in "
+                          "[`NOTES.md`](NOTES.md); this page holds the tables.", ""]
     for setting in ("mo1g", "p-mo2g"):
         t2 = _load(f"table2-{setting}")
         if t2:

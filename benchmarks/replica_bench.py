@@ -15,19 +15,16 @@ from __future__ import annotations
 import argparse
 import json
 import random
-import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from alfred_bench import EPISODES, episode_file
+from compile_bench import RESULTS, machine
+from film_pip import registry
+from film_pip.config import load_config
+from film_pip.planners import build_planner
 
-from alfred_bench import EPISODES, episode_file  # noqa: E402
-from compile_bench import RESULTS, machine  # noqa: E402
-from film_pip import registry  # noqa: E402
-from film_pip.config import load_config  # noqa: E402
-from film_pip.planners import build_planner  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 CLOSED_LOOP_ROWS = {
     "PIP, map level": ("configs/alfred-nav-pip.yaml", []),

@@ -15,20 +15,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from collections import Counter
 from pathlib import Path
 
 from tqdm.auto import tqdm
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from alfred_bench import episode_file
+from compile_bench import RESULTS, invocation, machine
+from adapters.alfred.episodes import EpisodeError, read_episodes
+from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
 
-from alfred_bench import episode_file  # noqa: E402
-from compile_bench import RESULTS, invocation, machine  # noqa: E402
-from adapters.alfred.episodes import EpisodeError, read_episodes  # noqa: E402
-from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def sees_target(world: AlfredNavWorld, episode, actions: list[str]) -> bool:

@@ -14,22 +14,19 @@ from __future__ import annotations
 import argparse
 import json
 import random
-import sys
 import time
 from pathlib import Path
 
 from tqdm.auto import tqdm
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from alfred_bench import episode_file
+from compile_bench import RESULTS, machine
+from adapters.film.geometry import integrate
+from adapters.alfred.visibility import CameraView, RayView
+from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+from adapters.replica.scene import ReplicaScene
 
-from alfred_bench import episode_file  # noqa: E402
-from compile_bench import RESULTS, machine  # noqa: E402
-from adapters.film.geometry import integrate  # noqa: E402
-from adapters.alfred.visibility import CameraView, RayView  # noqa: E402
-from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig  # noqa: E402
-from adapters.replica.scene import ReplicaScene  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 MODELS = {
     "ray, 1 m into non-free space (world.visibility=ray)": RayView(see_into_m=1.0),
