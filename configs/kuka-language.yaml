@@ -4,7 +4,8 @@
 # text reader in front of the cross-attention are rejected (benchmarks/NOTES.md, "Language that
 # generalises"): the planner never read the reader's tokens. Without the reader, a 600-step single-mode
 # run moved the right cube onto the right one in 60 % of first moves on the templates and as often on
-# the dev paraphrases; this is the full recipe of that run, not yet trained.
+# the dev paraphrases. This is that recipe on the full mix of tasks and modes; its first run had not
+# grounded the sentences by step 4000, where it was stopped (NOTES).
 # Train: film-pip train configs/kuka-language.yaml
 base: kuka-stack.yaml
 planner:
