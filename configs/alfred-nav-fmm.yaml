@@ -2,7 +2,7 @@
 # world.observability=full switches to the fully observed map; planner.exploration=frontier is FMM + frontier.
 world:
   type: alfred_nav
-  alfred_root: null  # ../shared/alfred beside the checkout
+  alfred_root: null  # $FILM_PIP_ALFRED_ROOT, else shared/alfred next to the checkout's folder
   observability: partial
 planner:
   type: film_fmm

@@ -4,7 +4,7 @@
 # FILM's 240 x 240 maps are pooled x5 to the 48 x 48, 25 cm canvas; world.observability=full switches.
 world:
   type: alfred_nav
-  alfred_root: null  # ../shared/alfred beside the checkout
+  alfred_root: null  # $FILM_PIP_ALFRED_ROOT, else shared/alfred next to the checkout's folder
   observability: partial
   goal_sigma: 2.0
   # the goal channel marks the target object, so it grounds the instruction in one instance; where

@@ -2,7 +2,7 @@
 # frames of the ALFRED train split, shipped as builtin:replica-seg (perception/checkpoints/replica-seg):
 # on the shipped valid_unseen recordings, object pixel mIoU 0.87 and map semantic mIoU 0.72 (replay
 # perception: 0.76); see benchmarks/RESULTS.md.
-#   film-pip train configs/detector-learned.yaml           (records 400 episodes first; needs ../shared/alfred)
+#   film-pip train configs/detector-learned.yaml           (records 400 episodes first; needs the ALFRED data, README)
 #   film-pip run configs/detector-learned.yaml              (the shipped recordings through it)
 #   film-pip run configs/replay-pip.yaml world.detector.type=learned    (the same, from the main job's config)
 world:

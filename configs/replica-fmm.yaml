@@ -5,7 +5,7 @@
 # The baseline of configs/replica-pip.yaml: the same world, perception and mapping, only the planner differs.
 world:
   type: replica
-  alfred_root: null  # ../shared/alfred beside the checkout
+  alfred_root: null  # $FILM_PIP_ALFRED_ROOT, else shared/alfred next to the checkout's folder
   detector:
     type: replay  # ground-truth segmentation of the recording (FILM's GT perception setting)
   depth:

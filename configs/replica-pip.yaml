@@ -5,7 +5,7 @@
 # configs/replica-fmm.yaml is the same agent with FILM's Fast Marching.
 world:
   type: replica
-  alfred_root: null  # ../shared/alfred beside the checkout
+  alfred_root: null  # $FILM_PIP_ALFRED_ROOT, else shared/alfred next to the checkout's folder
   detector:
     type: replay  # ground-truth segmentation of the recording (FILM's GT perception setting)
   depth:

@@ -10,6 +10,8 @@ import click
 
 from film_pip import registry
 from film_pip.config import ConfigError, ExperimentConfig, load_config
+from film_pip.world import CapabilityError
+
 
 def _load(config: str, overrides: tuple[str, ...]) -> ExperimentConfig:
     try:
@@ -76,8 +78,6 @@ def main(verbose: bool) -> None:
 def train(config: str, overrides: tuple[str, ...], resume: bool) -> None:
     """Train a PIP planner: film-pip train configs/compile-mo1g.yaml [key=value ...]"""
     from film_pip.training import train as run_training
-
-    from film_pip.world import CapabilityError
 
     cfg = _load(config, overrides)
     try:
@@ -179,8 +179,6 @@ def demo(world_name: str, overrides: tuple[str, ...], setting: str | None, n: in
 
 
 def _require(world, capability: str, command: str) -> None:
-    from film_pip.world import CapabilityError
-
     try:
         world.require(capability, command)
     except CapabilityError as err:

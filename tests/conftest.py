@@ -1,7 +1,7 @@
 """Shared fixtures: tiny models and small episode sets, all on CPU, all seeded.
 
 ALFRED: the tests read the full data from the project's data root (``FILM_PIP_ALFRED_ROOT``, else
-``../shared/alfred`` beside the checkout). Where it is absent they read the slice shipped in
+``shared/alfred`` next to the checkout's folder). Where it is absent they read the slice shipped in
 ``tests/data/alfred`` instead, and the few tests that need the whole dataset skip, saying how to get it.
 """
 
@@ -22,7 +22,7 @@ if not FULL_ALFRED:
     os.environ["FILM_PIP_ALFRED_ROOT"] = str(ALFRED_SLICE)
 needs_full_alfred = pytest.mark.skipif(
     not FULL_ALFRED, reason="needs the full ALFRED json_2.1.0 (README, 'ALFRED data'): set FILM_PIP_ALFRED_ROOT "
-    "or put it at ../shared/alfred; the shipped slice has 17 trajectories")
+    "or put it in shared/alfred next to the checkout's folder; the shipped slice has 17 trajectories")
 
 from film_pip.config import PIPModelSection
 

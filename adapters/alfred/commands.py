@@ -9,8 +9,8 @@ import click
 from adapters.alfred.data import AlfredDataError, iter_trajectories
 from adapters.alfred.episodes import build_episodes, write_episodes
 
-ALFRED_ROOT_HELP = ("ALFRED data folder holding json_2.1.0/ (default: $FILM_PIP_ALFRED_ROOT, else ../shared/alfred "
-                    "beside the checkout)")
+ALFRED_ROOT_HELP = ("ALFRED data folder holding json_2.1.0/ (default: $FILM_PIP_ALFRED_ROOT, else shared/alfred "
+                    "next to the checkout's folder)")
 
 
 @click.command("alfred")

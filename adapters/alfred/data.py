@@ -1,6 +1,6 @@
 """Reading ALFRED's own files: ``traj_data.json`` (full or stripped) and the floor-plan layouts.
 
-The data root is one configurable path. By default it is ``../shared/alfred`` beside the checkout;
+The data root is one configurable path. By default it is the folder ``shared/alfred`` next to the checkout's folder;
 ``FILM_PIP_ALFRED_ROOT`` or an explicit argument overrides it. Nothing is copied into the project.
 A bad or incomplete file raises ``AlfredDataError`` naming the file and the field.
 """

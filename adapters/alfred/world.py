@@ -33,7 +33,8 @@ from film_pip.planners.expert import ExpertPlanner
 
 class AlfredNavWorldConfig(TypedConfig):
     type: Literal["alfred_nav"] = "alfred_nav"
-    alfred_root: str | None = Field(None, description="ALFRED data folder; null = ../shared/alfred beside the checkout")
+    alfred_root: str | None = Field(None, description="ALFRED data folder; null = $FILM_PIP_ALFRED_ROOT, "
+                                         "else shared/alfred next to the checkout's folder")
     observability: Literal["full", "partial"] = "partial"
     visibility: Literal["camera", "ray"] = Field(
         "camera", description="partial: what a pose sees. camera = FILM's camera (camera_height_m up, "
@@ -113,7 +114,7 @@ class AlfredNavWorld(World):
         return out[:n]
 
     def __init__(self, config: AlfredNavWorldConfig | None = None):
-        self.config = config or AlfredNavWorldConfig()
+        super().__init__(config)
         self.root = resolve_root(self.config.alfred_root)
         self._scenes: dict[str, SceneMap] = {}
         self._eval_episodes: list[AlfredEpisode] | None = None

@@ -38,9 +38,6 @@ class CompileWorld(World):
     name = "compile"
     capabilities = frozenset({"generate", "training_set", "quick_eval", "plan", "viz", "demo"})
 
-    def __init__(self, config: CompileWorldConfig | None = None):
-        self.config = config or CompileWorldConfig()
-
     @classmethod
     def commands(cls) -> list:
         return [("episodes", commands.episodes_command)]

@@ -23,8 +23,8 @@ from adapters.kuka.episodes import EpisodeError, KukaEpisode, generate_episode, 
 from adapters.kuka.instructions import planner_text
 from adapters.kuka.psi import read_plan
 from adapters.kuka.sim import KukaScene
-from adapters.kuka.task import KukaTask, expert_move
 from adapters.kuka.expert import next_move
+from adapters.kuka.task import KukaTask, expert_move
 from adapters.kuka.training import expert_paint, training_set
 from film_pip.config import TypedConfig
 from film_pip.episode_files import evaluate_episodes
@@ -60,7 +60,7 @@ class KukaWorld(World):
     capabilities = frozenset({"generate", "training_set", "quick_eval", "plan"})
 
     def __init__(self, config: KukaWorldConfig | None = None):
-        self.config = config or KukaWorldConfig()
+        super().__init__(config)
         self._scene: KukaScene | None = None
 
     @property

@@ -60,7 +60,8 @@ class ReplicaWorldConfig(TypedConfig):
     mapping: MappingConfig = Field(default_factory=MappingConfig)
     gif: bool = Field(True, description="write a GIF of frame | map | plan per episode")
     target_min_pixels: int = Field(20, ge=1, description="pixels of the target in a frame that count as 'in view'")
-    alfred_root: str | None = Field(None, description="closed loop and recording: ALFRED data; null = ../shared/alfred")
+    alfred_root: str | None = Field(None, description="closed loop and recording: ALFRED data; null = "
+                                         "$FILM_PIP_ALFRED_ROOT, else shared/alfred next to the checkout's folder")
     detector_data: DetectorDataConfig = Field(default_factory=DetectorDataConfig)
     search: SearchConfig = Field(default_factory=SearchConfig,
                                  description="the FILM slot's search for a goal object not yet seen")
@@ -97,9 +98,6 @@ class ReplicaWorld(World):
         """ALFRED navigation episodes, which the closed loop plays live (``evaluate``)."""
         from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
         return AlfredNavWorld(AlfredNavWorldConfig(alfred_root=self.config.alfred_root)).example_episodes(n)
-
-    def __init__(self, config: ReplicaWorldConfig | None = None):
-        self.config = config or ReplicaWorldConfig()
 
     def modules(self) -> tuple[Any, Any]:
         c = self.config

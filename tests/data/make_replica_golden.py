@@ -1,7 +1,7 @@
 """Regenerates tests/data/recordings/golden.json: for each shipped recording, the cell counts of its
 map (replay detector, sensor depth) and the actions of the FMM backend on it.
 
-The recordings themselves come from (needs ../shared/alfred):
+The recordings themselves come from (needs the ALFRED data; README, "ALFRED data"):
 
     film-pip record --split valid_unseen --n 8 --max-actions 20 --seed 0 --out tests/data/recordings
     python tests/data/make_replica_golden.py
