@@ -1,11 +1,9 @@
-# IN PROGRESS, no shipped checkpoint yet (issue 28): PIP trained from scratch on sentences drawn from the
+# IN PROGRESS, no shipped checkpoint (issue 28): PIP trained from scratch on sentences drawn from the
 # instruction grammar (adapters/kuka/grammar.py) beside the two templates, read through MiniLM's
-# contextual token states, centred and scaled as for the templates (docs/language.md). Four runs with a
-# text reader in front of the cross-attention are rejected (benchmarks/NOTES.md, "Language that
-# generalises"): the planner never read the reader's tokens. Without the reader, a 600-step single-mode
-# run moved the right cube onto the right one in 60 % of first moves on the templates and as often on
-# the dev paraphrases. This is that recipe on the full mix of tasks and modes; its first run had not
-# grounded the sentences by step 4000, where it was stopped (NOTES).
+# contextual token states, centred and scaled as for the templates (docs/language.md), with a first
+# stage on single-mode episodes (train.stages). Not good enough yet: 27 % satisfied on multi rearrange
+# after the single-mode stage, 17 % at step 3000 of the full mix, where it was stopped
+# (benchmarks/NOTES.md, "Language that generalises", has every run).
 # Train: film-pip train configs/kuka-language.yaml
 base: kuka-stack.yaml
 planner:
@@ -28,6 +26,12 @@ data:
 train:
   output_dir: runs/kuka-language
   max_steps: 6000
+  # single mode first: on the full mix from the start the sentences were not grounded by step 3000
+  # (first moves at chance), on single mode alone 600 steps grounded them (NOTES)
+  stages:
+    - steps: 1500
+      world: {train_modes: [single], train_tasks: [stack, rearrange]}
+      data: {episodes: 6000, seed: 21}
   num_threads: 2
-  eval_every: 1000
+  eval_every: 750
   eval_episodes: 24
