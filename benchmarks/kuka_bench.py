@@ -41,6 +41,8 @@ ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
     "PIP w/ SI": ("configs/kuka-{task}.yaml", [], "simple"),
     "PIP w/ CI, paper protocol": ("configs/kuka-{task}.yaml", [], "complex"),
     "PIP w/ CI, grammar + MiniLM": ("configs/kuka-language.yaml", [], "complex"),
+    # the same grammar-trained planner on the two trained templates
+    "PIP w/ SI, grammar + MiniLM": ("configs/kuka-language.yaml", [], "simple"),
     "expert": ("configs/kuka-{task}.yaml", ["planner.type=expert"], "simple"),
     # the paraphrases checkpoints and settings are chosen on (seed 700), never a reported figure
     "PIP, dev paraphrases (choice set)": ("configs/kuka-language.yaml", [], "dev"),
@@ -76,7 +78,7 @@ def table3(args) -> None:
             continue
         for mode, task in COLUMNS:
             config = config_t.format(task=task)
-            if args.si_checkpoint and row in ("PIP w/ SI", "PIP w/ CI, grammar + MiniLM",
+            if args.si_checkpoint and row in ("PIP w/ SI", "PIP w/ CI, grammar + MiniLM", "PIP w/ SI, grammar + MiniLM",
                                               "PIP, dev paraphrases (choice set)"):
                 overrides = [o for o in overrides if not o.startswith("planner.checkpoint=")] + [
                     f"planner.checkpoint={args.si_checkpoint}"]

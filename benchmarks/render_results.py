@@ -124,6 +124,21 @@ def alfred_table() -> list[str]:
     return out
 
 
+# where each Table 3 row's checkpoint and settings were chosen (benchmarks/NOTES.md has the runs)
+KUKA_CHOSEN_ON = {
+    "BC w/ one-hot": "kuka-bc-ft1 follows kuka-onehot-ft1's data; no choice of its own",
+    "PIP w/ one-hot": "kuka-onehot-ft1 chosen on multi-mode seeds 500-800, the reported 500 and 600 among them",
+    "PIP w/ SI": "kuka-si-ft3 chosen on multi-mode seeds 500-700, the reported 500 and 600 among them; "
+                 "confirmed on seeds 800 and 900, which chose nothing (99.25 % multi rearrange)",
+    "PIP w/ CI, paper protocol": "the SI row's checkpoint; nothing chosen on paraphrases",
+    "PIP w/ CI, grammar + MiniLM": "recipe and stages chosen on the dev paraphrases (learning curve, seed 700) "
+                                   "and single-mode probes; never on the CI sentences or seeds 500 / 600",
+    "PIP w/ SI, grammar + MiniLM": "the grammar row's checkpoint",
+    "expert": "no settings",
+    "PIP, dev paraphrases (choice set)": "the choice set itself: not a reported figure",
+}
+
+
 def kuka_table() -> list[str]:
     t3 = _load("table3-kuka")
     if not t3:
@@ -134,16 +149,16 @@ def kuka_table() -> list[str]:
            _provenance(t3), "",
            "Satisfied / specified constraints (%), as in Diffuser, Decision Diffuser and the paper. Wall time per "
            "episode is split into physics (pybullet steps) and planning (denoising and psi).", "",
-           "| row | " + " | ".join(columns) + " | s / episode (physics + planning), multi stack |",
-           "|---|" + "---|" * (len(columns) + 1)]
+           "| row | " + " | ".join(columns) + " | s / episode (physics + planning), multi stack | settings chosen on |",
+           "|---|" + "---|" * (len(columns) + 2)]
     for row, cells in t3["cells"].items():  # kuka_bench keeps its ROWS order
         ms = cells.get("multi stack", {})
         timing = (f"{ms['wall_seconds_per_episode']:.2f} ({ms['physics_seconds_per_episode']:.2f} + "
                   f"{ms['planning_seconds_per_episode']:.2f})") if ms else "–"
         out.append(f"| {row} | " + " | ".join(_fmt(cells.get(c, {}).get("satisfied_pct")) for c in columns) +
-                   f" | {timing} |")
+                   f" | {timing} | {KUKA_CHOSEN_ON.get(row, '–')} |")
     for row, vals in t3.get("paper", {}).items():
-        out.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " | |")
+        out.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " | | the paper's |")
     out += ["", "<details><summary>per-cell commands</summary>", ""]
     out += [f"- {row}, {c}: `{r['command']}`" for row, cells in t3["cells"].items() for c, r in cells.items()]
     out += ["", "</details>", ""]

@@ -1,7 +1,7 @@
 # Recorded egocentric episodes (pybullet replicas of ALFRED floor plans, docs/formats.md)
 # through perception -> mapping -> the FILM planner slot with Fast Marching, the baseline of configs/replay-pip.yaml:
 # the same world, perception and mapping; only the planner differs.
-#   film-pip run configs/replay-fmm.yaml --output runs/replay-fmm
+#   film-pip run configs/replay-fmm.yaml   (in runs/replay-fmm/)
 world:
   type: replica
   recordings: tests/data/recordings  # regenerate: see tests/data/recordings/README.md

@@ -1,6 +1,6 @@
 # The main job: recorded egocentric episodes (pybullet replicas of ALFRED floor plans, docs/formats.md)
 # through perception -> mapping -> the FILM planner slot with PIP. CPU, no services.
-#   film-pip run configs/replay-pip.yaml            (results, summary and GIFs in runs/replay/)
+#   film-pip run configs/replay-pip.yaml            (results, summary and GIFs in runs/replay-pip/)
 # configs/replay-fmm.yaml (or planner.type=fmm) swaps in Fast Marching and changes nothing else.
 world:
   type: replica

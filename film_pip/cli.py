@@ -5,12 +5,13 @@ from __future__ import annotations
 import json
 import logging
 import sys
+from pathlib import Path
 
 import click
 
 from film_pip import registry
 from film_pip.config import ConfigError, ExperimentConfig, load_config
-from film_pip.world import CapabilityError
+from film_pip.world import CapabilityError, WorldDataError
 
 
 def _load(config: str, overrides: tuple[str, ...]) -> ExperimentConfig:
@@ -22,6 +23,34 @@ def _load(config: str, overrides: tuple[str, ...]) -> ExperimentConfig:
 
 def _world(cfg: ExperimentConfig):
     return registry.worlds.get(cfg.world.type)(cfg.world)
+
+
+def _rounded(value, digits: int = 4):
+    """Figures as a person reads them (the summary file beside the results keeps every digit)."""
+    if isinstance(value, float):
+        return round(value, digits)
+    if isinstance(value, dict):
+        return {k: _rounded(v, digits) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_rounded(v, digits) for v in value]
+    return value
+
+
+def _claim(output, cfg: ExperimentConfig, episodes: str | None = None, overwrite: bool = False) -> None:
+    """A result file resumes only under the config (and episode file) that began it
+    (``episode_files.claim_output``); ``--overwrite`` starts it again."""
+    from film_pip.episode_files import OutputConflictError, claim_output, discard_results, file_digest
+
+    if overwrite:
+        discard_results(output)
+    dumped = cfg.model_dump(mode="json", serialize_as_any=True)
+    settings = {k: dumped[k] for k in ("world", "planner", "text_encoder", "onthefly")}
+    if episodes is not None:
+        settings["episodes_sha256"] = file_digest(episodes)
+    try:
+        claim_output(output, settings)
+    except OutputConflictError as err:
+        raise click.ClickException(str(err)) from None
 
 
 def _planner(cfg: ExperimentConfig):
@@ -62,8 +91,15 @@ class WorldCommands(click.Group):
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         return super().get_command(ctx, name) or self._world_commands().get(name)
 
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except WorldDataError as err:  # a world's missing or broken data: one line, no traceback
+            raise click.ClickException(str(err).splitlines()[0]) from None
+
 
 @click.group(cls=WorldCommands)
+@click.version_option(package_name="film-pip", prog_name="film-pip")
 @click.option("-v", "--verbose", is_flag=True, help="debug logging")
 def main(verbose: bool) -> None:
     """film-pip: planning as inpainting, as a planner slot for FILM-style agents."""
@@ -75,14 +111,18 @@ def main(verbose: bool) -> None:
 @click.argument("config")
 @click.argument("overrides", nargs=-1)
 @click.option("--resume", is_flag=True, help="continue from the run folder's latest checkpoint")
-def train(config: str, overrides: tuple[str, ...], resume: bool) -> None:
+@click.option("--overwrite", is_flag=True, help="delete the run already in train.output_dir and start again")
+def train(config: str, overrides: tuple[str, ...], resume: bool, overwrite: bool) -> None:
     """Train a PIP planner: film-pip train configs/compile-mo1g.yaml [key=value ...]"""
+    from film_pip.training import RunFolderError
     from film_pip.training import train as run_training
 
     cfg = _load(config, overrides)
     try:
-        final = run_training(cfg, resume=resume, log=lambda m: click.echo(m, err=True))
-    except CapabilityError as err:
+        if resume and overwrite:
+            raise click.ClickException("--resume and --overwrite: choose one")
+        final = run_training(cfg, resume=resume, log=lambda m: click.echo(m, err=True), overwrite=overwrite)
+    except (CapabilityError, RunFolderError) as err:
         raise click.ClickException(str(err)) from None
     click.echo(str(final))
 
@@ -95,32 +135,46 @@ def train(config: str, overrides: tuple[str, ...], resume: bool) -> None:
               help="result JSONL, appended per episode; OUT.summary.json is written beside it")
 @click.option("--viz", "viz_dir", default=None, help="write a picture of each episode's plan here")
 @click.option("--quiet", is_flag=True, help="no progress bar")
+@click.option("--overwrite", is_flag=True, help="start OUTPUT again instead of resuming it")
 def evaluate(config: str, overrides: tuple[str, ...], episodes_file: str, output: str,
-             viz_dir: str | None, quiet: bool) -> None:
+             viz_dir: str | None, quiet: bool, overwrite: bool) -> None:
     """Run a planner over an episode file and score it."""
     cfg = _load(config, overrides)
     world, planner = _world(cfg), _planner(cfg)
+    if viz_dir or cfg.eval.viz_dir:
+        _require(world, "viz", "eval --viz")  # never silently draw nothing
+    if Path(output).resolve() == Path(episodes_file).resolve():
+        raise click.ClickException(f"--output {output} is the episode file itself; results go in another file")
+    _claim(output, cfg, episodes_file, overwrite)
     summary = world.evaluate(planner, world.read(episodes_file), cfg.onthefly,
                              batch_size=cfg.eval.batch_size, output=output,
                              viz_dir=viz_dir or cfg.eval.viz_dir, progress=not quiet)
-    click.echo(json.dumps(summary, indent=2))
+    click.echo(json.dumps(_rounded(summary), indent=2))
+    if not summary.get("episodes") and summary.get("invalid_lines"):
+        raise click.ClickException(f"{episodes_file}: none of its {summary['invalid_lines']} episode lines is a "
+                                   f"{cfg.world.type} episode (each skip is above); is it another world's file?")
 
 
 @main.command()
 @click.argument("config")
 @click.argument("overrides", nargs=-1)
-@click.option("--output", default="runs/replay", show_default=True,
-              help="folder for results.jsonl (appended per episode, resumable), the summary and the GIFs")
+@click.option("--output", default=None,
+              help="folder for results.jsonl (appended per episode, resumable under the same config), the "
+                   "summary and the GIFs  [default: runs/<config name>]")
 @click.option("--limit", type=int, default=None, help="only the first N recordings")
 @click.option("--quiet", is_flag=True, help="no progress bar")
-def run(config: str, overrides: tuple[str, ...], output: str, limit: int | None, quiet: bool) -> None:
+@click.option("--overwrite", is_flag=True, help="start the results folder again instead of resuming it")
+def run(config: str, overrides: tuple[str, ...], output: str | None, limit: int | None, quiet: bool,
+        overwrite: bool) -> None:
     """Run recorded episodes through perception -> mapping -> planner (e.g. world.type: replica)."""
     cfg = _load(config, overrides)
     world = _world(cfg)
     _require(world, "run", "run")
+    output = output or str(Path("runs") / Path(config).stem)
+    _claim(Path(output) / "results.jsonl", cfg, overwrite=overwrite)
     summary = world.run(_planner(cfg), output, progress=not quiet, limit=limit,
                         log=lambda m: click.echo(m, err=True), echo=click.echo)
-    click.echo(json.dumps(summary, indent=2))
+    click.echo(json.dumps(_rounded(summary), indent=2))
 
 
 @main.group(cls=WorldCommands, world_group="episodes")
@@ -167,7 +221,7 @@ def viz(results: str, episodes_file: str, world_name: str, out_dir: str, limit: 
 @click.option("--setting", type=click.Choice(["mo1g", "p-mo2g"]), default=None,
               help="CompILE: the setting (the same as the override setting=...)")
 @click.option("--n", "n", type=int, default=6, show_default=True, help="episodes")
-@click.option("--seed", type=int, default=2026, show_default=True)
+@click.option("--seed", type=int, default=2026, show_default=True, help="seed of the fresh episodes")
 @click.option("--out", "out_dir", default="demo", show_default=True, help="folder for pictures and results")
 def demo(world_name: str, overrides: tuple[str, ...], setting: str | None, n: int, seed: int, out_dir: str) -> None:
     """A short show of a world's shipped planner: film-pip demo [WORLD] [key=value ...]"""
@@ -175,7 +229,7 @@ def demo(world_name: str, overrides: tuple[str, ...], setting: str | None, n: in
     world = _world_named(world_name, overrides)
     _require(world, "demo", "demo")
     summary = world.demo(out_dir, n, seed, echo=click.echo)
-    click.echo(json.dumps({k: round(v, 3) if isinstance(v, float) else v for k, v in summary.items()}, indent=2))
+    click.echo(json.dumps(_rounded(summary, 3), indent=2))
 
 
 def _require(world, capability: str, command: str) -> None:

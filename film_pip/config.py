@@ -20,6 +20,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from film_pip import registry
+from film_pip.shipped import shipped_path
 
 logger = logging.getLogger(__name__)
 
@@ -81,6 +82,15 @@ class DataConfig(StrictModel):
         "templates; no sentence of an evaluation set is ever drawn (Kuka)")
 
 
+class TrainStage(StrictModel):
+    """One stage of a curriculum: ``steps`` steps on its own training data, drawn from the config's world
+    and data sections with these keys changed (e.g. single-mode Kuka episodes before the full mix)."""
+
+    steps: int = Field(ge=1, description="training steps of this stage")
+    world: dict[str, Any] = Field(default_factory=dict, description="world keys that differ in this stage")
+    data: dict[str, Any] = Field(default_factory=dict, description="data keys that differ in this stage")
+
+
 class TrainConfig(StrictModel):
     output_dir: str = "runs/pip"
     target: Literal["planner", "world"] = Field(
@@ -119,6 +129,9 @@ class TrainConfig(StrictModel):
     init_from: str | None = Field(
         None, description="start from this checkpoint's weights (a folder or builtin:NAME); same architecture"
     )
+    stages: list[TrainStage] = Field(
+        default_factory=list, description="a curriculum in one run: these stages train first, in order, each "
+        "on its own data; the steps left up to max_steps train on the config's own world and data")
     num_threads: int | None = None
     mixed_precision: Literal["no", "bf16", "fp16"] = "no"
 
@@ -198,6 +211,14 @@ class ExperimentConfig(StrictModel):
     onthefly: OnTheFlyConfig = Field(default_factory=OnTheFlyConfig)
     eval: EvalConfig = Field(default_factory=EvalConfig)
 
+    @model_validator(mode="after")
+    def _stages_fit(self) -> "ExperimentConfig":
+        if sum(st.steps for st in self.train.stages) >= self.train.max_steps:
+            raise ValueError("train.stages: their steps must leave some of train.max_steps for the final stage")
+        for k in range(len(self.train.stages)):
+            stage_config(self, k)  # each stage's world and data must validate
+        return self
+
     @field_validator("world", mode="before")
     @classmethod
     def _world(cls, value: Any) -> BaseModel:
@@ -214,11 +235,24 @@ class ExperimentConfig(StrictModel):
         return typed_config("text_encoder", registry.text_encoders, value)
 
 
+def stage_config(cfg: ExperimentConfig, k: int) -> ExperimentConfig:
+    """The config that stage ``k`` of ``train.stages`` trains on: the world and data sections changed."""
+    stage = cfg.train.stages[k]
+    world = {**cfg.world.model_dump(mode="json"), **stage.world}
+    data = {**cfg.data.model_dump(mode="json"), **stage.data}
+    world_cfg = typed_config(f"train.stages[{k}].world", registry.worlds, world)
+    try:
+        data_cfg = DataConfig.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_format(err, prefix=f"train.stages[{k}].data", model=DataConfig)) from None
+    return cfg.model_copy(update={"world": world_cfg, "data": data_cfg})
+
+
 def typed_config(section: str, reg: registry.Registry, value: Any) -> BaseModel:
     """Validate a ``type:``-tagged section against the config class of the entry it names."""
     if isinstance(value, BaseModel):
         return value
-    if not isinstance(value, dict) or "type" not in value:
+    if not isinstance(value, dict) or not isinstance(value.get("type"), str):
         raise ConfigError(f"{section}: needs a 'type' (one of: {', '.join(reg.names())})")
     try:
         cls = reg.get(value["type"])
@@ -244,7 +278,8 @@ def _format(err: ValidationError, prefix: str = "", model: type[BaseModel] | Non
     lines = []
     for e in err.errors():
         loc = tuple(e["loc"])
-        key = ".".join(str(p) for p in ((prefix,) if prefix else ()) + loc)
+        # a key with odd characters is quoted, so that the error stays one line
+        key = ".".join(str(p) if str(p).isprintable() else repr(str(p)) for p in ((prefix,) if prefix else ()) + loc)
         if e["type"] == "extra_forbidden":
             allowed = _allowed(model, loc)
             lines.append(f"{key}: unknown key (allowed: {', '.join(allowed)})")
@@ -294,22 +329,31 @@ def apply_overrides(raw: dict, overrides: list[str]) -> dict:
     return raw
 
 
-def _merge(base: dict, over: dict) -> dict:
+def _merge(base: dict, over: dict, top: bool = True) -> dict:
     out = dict(base)
     for key, value in over.items():
-        out[key] = _merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+        if (top and isinstance(value, dict) and isinstance(out.get(key), dict)
+                and "type" in value and value["type"] != out[key].get("type")):
+            out[key] = value  # another type: the base's settings of this section belonged to the old one
+        elif isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value, top=False)
+        else:
+            out[key] = value
     return out
 
 
-def read_config_file(path: Path) -> dict:
-    """A YAML config as a dict; ``base: OTHER.yaml`` (beside it) is read first and this file's keys override it."""
+def read_config_file(path: Path, _chain: tuple[Path, ...] = ()) -> dict:
+    """A YAML config as a dict; ``base: OTHER.yaml`` (beside it) is read first and this file's keys override
+    it, section by section (a section that names another ``type`` replaces the base's whole)."""
     if not path.is_file():
         raise ConfigError(f"config file not found: {path}")
+    if path.resolve() in _chain:
+        raise ConfigError(f"{path}: base: makes a loop ({' -> '.join(p.name for p in _chain + (path.resolve(),))})")
     raw = _read_yaml(path) or {}
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: the top level must be a mapping")
     if "base" in raw:
-        raw = _merge(read_config_file(path.parent / str(raw.pop("base"))), raw)
+        raw = _merge(read_config_file(path.parent / str(raw.pop("base")), _chain + (path.resolve(),)), raw)
     return raw
 
 
@@ -328,12 +372,29 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 
 
 def _read_yaml(path: Path):
-    loader = _UniqueKeyLoader(path.read_text())
-    loader.name = str(path)
     try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        line = path.read_bytes()[: err.start].count(b"\n") + 1
+        raise ConfigError(f"{path}:{line}: not UTF-8 text (byte {err.object[err.start]:#04x})") from None
+    loader = None
+    try:
+        loader = _UniqueKeyLoader(text)  # reads the first characters already: may raise a ReaderError
+        loader.name = str(path)
         return loader.get_single_data()
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        if mark is not None:
+            where = f"{path}:{mark.line + 1}"
+        elif isinstance(getattr(err, "position", None), int):
+            where = f"{path}:{text[: err.position].count(chr(10)) + 1}"
+        else:
+            where = str(path)
+        why = getattr(err, "problem", None) or getattr(err, "reason", None) or str(err).splitlines()[0]
+        raise ConfigError(f"{where}: not valid YAML ({why})") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def load_config(path: str | Path | None = None, overrides: list[str] | None = None,
@@ -342,7 +403,7 @@ def load_config(path: str | Path | None = None, overrides: list[str] | None = No
     if raw is None:
         if path is None:
             raise ConfigError("no config given")
-        raw = read_config_file(Path(path))
+        raw = read_config_file(shipped_path(path))
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: the top level must be a mapping")
     raw = apply_overrides(raw, overrides or [])

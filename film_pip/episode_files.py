@@ -7,13 +7,18 @@ so one malformed line never stops a benchmark.
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Iterator
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
 M = TypeVar("M", bound=BaseModel)
+
+
+MAX_INSTRUCTION_CHARS = 2000  # a paragraph; far past any encoder's token window, so nothing is lost
+MAX_LINE_BYTES = 1 << 20  # one episode line; a longer one is skipped unread
 
 
 class EpisodeError(ValueError):
@@ -42,22 +47,103 @@ def parse_line(model: type[M], line: str, lineno: int = 0) -> M:
         raise EpisodeError(f"line {lineno} ({data.get('id', '?')}): {describe(err)}") from None
 
 
+def text_lines(path: str | Path) -> Iterator[tuple[int, str | None, str]]:
+    """(line number, text or None, why not) for each non-blank line: a line that is not UTF-8 comes as
+    None with the reason, so one bad byte costs one line, not the file."""
+    with open(path, "rb") as f:
+        for lineno, raw in enumerate(f, 1):
+            if len(raw) > MAX_LINE_BYTES:
+                yield lineno, None, f"{len(raw)} bytes, more than an episode line may hold ({MAX_LINE_BYTES})"
+                continue
+            try:
+                line = raw.decode("utf-8")
+            except UnicodeDecodeError as err:
+                yield lineno, None, f"not UTF-8 text (byte {raw[err.start]:#04x} at column {err.start + 1})"
+                continue
+            if line.strip():
+                yield lineno, line, ""
+
+
 def read_lines(model: type[M], path: str | Path) -> Iterator[M | EpisodeError]:
     """Yields each line's episode, or the ``EpisodeError`` that line raised, and goes on."""
-    with open(path) as f:
-        for lineno, line in enumerate(f, 1):
-            if line.strip():
-                try:
-                    yield parse_line(model, line, lineno)
-                except EpisodeError as err:
-                    yield err
+    for lineno, line, why in text_lines(path):
+        if line is None:
+            yield EpisodeError(f"line {lineno}: {why}")
+            continue
+        try:
+            yield parse_line(model, line, lineno)
+        except EpisodeError as err:
+            yield err
+
+
+def _lines_by_id(path: Path) -> tuple[dict[str, str], int]:
+    """Each whole JSON line of ``path`` by its id, and how many lines were not whole (cut by a kill)."""
+    rows, broken = {}, 0
+    if not path.is_file():
+        return rows, broken
+    with open(path, encoding="utf-8", errors="replace") as f:
+        for line in f:
+            if not line.endswith("\n"):
+                broken += 1  # the last line, cut short
+                continue
+            try:
+                row = json.loads(line)
+                rows[row["id"]] = line
+            except (json.JSONDecodeError, KeyError, TypeError):
+                broken += line.strip() != ""
+    return rows, broken
+
+
+def repair_results(output: str | Path, log=print) -> set[str]:
+    """The ids whose result line and metrics line (``OUT.metrics.jsonl``) are both whole. A line cut by a
+    kill, a result whose metrics line never came, or the reverse, is dropped from the files (atomically),
+    so that episode simply runs again; each repair is logged."""
+    out = Path(output)
+    side = metrics_path(out)
+    results, cut_r = _lines_by_id(out)
+    metrics, cut_m = _lines_by_id(side)
+    if not side.is_file():  # a result file from before metrics files: nothing to pair it with
+        return set(results)
+    done = set(results) & set(metrics)
+    lonely = (set(results) | set(metrics)) - done
+    if cut_r or cut_m or lonely:
+        log(f"repaired {out}: dropped {cut_r + cut_m} cut line(s) and {len(lonely)} result(s) without their "
+            "pair; those episodes run again")
+        for path, rows in ((out, results), (side, metrics)):
+            tmp = path.with_name(path.name + ".tmp")
+            tmp.write_text("".join(line for rid, line in rows.items() if rid in done), encoding="utf-8")
+            os.replace(tmp, path)
+    return done
+
+
+def write_record(f, row: dict) -> None:
+    """One whole line, flushed and fsynced: after a kill the file ends in whole lines, or one cut line
+    that ``repair_results`` drops."""
+    f.write(json.dumps(row) + "\n")
+    f.flush()
+    os.fsync(f.fileno())
+
+
+def file_digest(path: str | Path) -> str:
+    """sha256 of a file's bytes (an episode file a result file was made from)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def metrics_path(output: Path) -> Path:
+    return output.with_name(output.name.removesuffix(".jsonl") + ".metrics.jsonl")
 
 
 def pending_episodes(items, output: str | Path, log) -> tuple[list, int]:
     """The episodes of ``items`` whose ids are not yet in the result file ``output`` (so a killed run
     resumes where it stopped), and how many items were ``EpisodeError``s; each of those is logged."""
     out = Path(output)
-    done = {json.loads(line)["id"] for line in out.read_text().splitlines() if line.strip()} if out.is_file() else set()
+    done = repair_results(out, log)
     if done:
         log(f"resuming: {len(done)} episodes already in {out}")
     episodes, invalid = [], 0
@@ -84,7 +170,7 @@ def evaluate_episodes(items, output: str | Path, play_one, summarize, *, progres
     log = log or (lambda m: print(m, file=sys.stderr))
     out = Path(output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    side = out.with_suffix(".metrics.jsonl")
+    side = metrics_path(out)
     episodes, invalid = pending_episodes(items, out, log)
     with open(out, "a") as res_f, open(side, "a") as side_f:
         for ep in tqdm(episodes, desc="episodes", disable=not progress, dynamic_ncols=True):
@@ -94,11 +180,58 @@ def evaluate_episodes(items, output: str | Path, play_one, summarize, *, progres
                 invalid += 1
                 log(f"skipped {ep.id}: {err}")
                 continue
-            res_f.write(json.dumps(result) + "\n")
-            res_f.flush()
-            side_f.write(json.dumps(metrics) + "\n")
-            side_f.flush()
+            write_record(res_f, result)
+            write_record(side_f, metrics)
     summary = summarize(out, side)
     summary["invalid_lines"] = invalid
     out.with_suffix(".summary.json").write_text(json.dumps(summary, indent=2))
     return summary
+
+
+class OutputConflictError(ValueError):
+    """A result file that holds another configuration's results; resuming into it would mix the two."""
+
+
+def _first_difference(a: Any, b: Any, path: str = "") -> str | None:
+    if isinstance(a, dict) and isinstance(b, dict):
+        # a section's type first: another planner type is the difference, not its settings' defaults
+        for key in sorted(set(a) | set(b), key=lambda k: (k != "type", k)):
+            found = _first_difference(a.get(key), b.get(key), f"{path}.{key}" if path else str(key))
+            if found:
+                return found
+        return None
+    return None if a == b else f"{path} is {json.dumps(a)} there, {json.dumps(b)} here"
+
+
+def stamp_path(output: Path) -> Path:
+    return output.with_name(output.name.removesuffix(".jsonl") + ".config.json")
+
+
+def discard_results(output: str | Path) -> None:
+    """``--overwrite``: remove a result file with its metrics, summary and config stamp."""
+    out = Path(output)
+    for path in (out, metrics_path(out), stamp_path(out), out.with_name(out.name.removesuffix(".jsonl") + ".summary.json")):
+        path.unlink(missing_ok=True)
+
+
+def claim_output(output: str | Path, settings: dict) -> None:
+    """Bind the result file ``output`` to the settings that produce it (``OUT.config.json``). A rerun
+    with the same settings resumes; one with other settings is refused, naming the first key that
+    differs, so that two configurations' results are never mixed under one summary."""
+    out = Path(output)
+    stamp = stamp_path(out)
+    if stamp.is_file():
+        try:
+            before = json.loads(stamp.read_text(encoding="utf-8"))
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            before = None
+        if before is not None and (diff := _first_difference(before, settings)) is not None:
+            raise OutputConflictError(f"{out} holds the results of another config ({diff}): pass another "
+                                      "--output, or --overwrite to start it again")
+    elif out.is_file() and out.stat().st_size > 0:
+        raise OutputConflictError(f"{out} holds results of an unknown config (no {stamp.name} beside it): pass "
+                                  "another --output, or --overwrite to start it again")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = stamp.with_name(stamp.name + ".tmp")
+    tmp.write_text(json.dumps(settings, indent=1, sort_keys=True), encoding="utf-8")
+    os.replace(tmp, stamp)

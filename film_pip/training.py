@@ -27,7 +27,7 @@ from safetensors.torch import load_file, save_file
 from tqdm.auto import tqdm
 
 from film_pip import registry
-from film_pip.config import ExperimentConfig, TrainConfig, dump_config
+from film_pip.config import ExperimentConfig, TrainConfig, dump_config, stage_config
 from film_pip.data import PlanDataset
 from film_pip.models.pipeline_pip import UNCONDITIONAL, PIPPipeline, num_parameters
 from film_pip.text_encoders import build_text_encoder
@@ -108,7 +108,52 @@ def _load_state_tensors(modules: list[torch.nn.Module], tensors: dict[str, torch
         m.load_state_dict({name.split(".", 1)[1]: v for name, v in tensors.items() if name.startswith(f"{k}.")})
 
 
+class RunFolderError(ValueError):
+    """``train.output_dir`` cannot be trained into as asked: it holds a run and ``--resume`` was not given,
+    or no checkpoint of it can be read."""
+
+
+def refuse_to_overwrite(out: Path, resume: bool, overwrite: bool = False, log: Callable = print) -> None:
+    """A run folder with checkpoints or exported weights is never trained over from step 0, unless
+    ``overwrite`` (``--overwrite``) says to delete that run first."""
+    if resume:
+        return
+    held = sorted(p.name for p in out.glob("checkpoint-*")) + (["final"] if (out / "final").is_dir() else [])
+    if held and overwrite:
+        log(f"--overwrite: deleting the run in {out} ({', '.join(held)}, its log)")
+        for name in held:
+            shutil.rmtree(out / name, ignore_errors=True)
+        for name in ("latest", "log.jsonl"):
+            (out / name).unlink(missing_ok=True)
+    elif held:
+        raise RunFolderError(f"train.output_dir={out} already holds a run ({', '.join(held)}): pass --resume to "
+                             "continue it, --overwrite to delete it, or set another train.output_dir")
+
+
+def trim_log(path: Path, step: int) -> None:
+    """After a resume at ``step``: drop the log records of the steps after it, which the resumed run logs
+    again (a kill between two checkpoints would otherwise leave them twice)."""
+    if not path.is_file():
+        return
+    kept = []
+    for line in path.read_text().splitlines(keepends=True):
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            continue  # a line cut by the kill
+        if not line.endswith("\n"):
+            continue
+        at = row.get("step", row.get("eval", {}).get("step") if isinstance(row.get("eval"), dict) else None)
+        if at is None or at <= step:
+            kept.append(line)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("".join(kept))
+    os.replace(tmp, path)
+
+
 class Checkpointer:
+    keep = 2
+
     def __init__(self, root: Path):
         self.root = root
 
@@ -133,9 +178,13 @@ class Checkpointer:
         pointer_tmp = self.root / ".latest.tmp"
         pointer_tmp.write_text(final.name)
         os.replace(pointer_tmp, self.root / "latest")
-        for old in self.root.glob("checkpoint-*"):
-            if old != final:
-                shutil.rmtree(old, ignore_errors=True)
+        for old in self.saved()[:-self.keep]:  # the one before stays, in case the newest is ever corrupted
+            shutil.rmtree(old, ignore_errors=True)
+
+    def saved(self) -> list[Path]:
+        """The checkpoint folders, oldest first."""
+        found = [p for p in self.root.glob("checkpoint-*") if p.is_dir() and p.name.split("-")[-1].isdigit()]
+        return sorted(found, key=lambda p: int(p.name.split("-")[-1]))
 
     def load(self, path: Path, modules, optimizer, lr_scheduler, ema: EMAModel) -> dict:
         _load_state_tensors(modules, load_file(str(path / "model.safetensors")))
@@ -146,11 +195,12 @@ class Checkpointer:
         return json.loads((path / "state.json").read_text())
 
 
-def load_or_build_dataset(cfg: ExperimentConfig, world: Any, out: Path, log: Callable) -> PlanDataset:
-    """The expert dataset is cached in the run folder, keyed by the world and data sections."""
+def load_or_build_dataset(cfg: ExperimentConfig, world: Any, out: Path, log: Callable,
+                          name: str = "dataset") -> PlanDataset:
+    """The expert dataset is cached in the run folder (``name``), keyed by the world and data sections."""
     key = json.dumps({"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json")},
                      sort_keys=True)
-    cache = out / "dataset"
+    cache = out / name
     if (cache / "key.json").is_file() and (cache / "key.json").read_text() == key:
         return PlanDataset.load(cache)
     started = time.perf_counter()
@@ -160,6 +210,31 @@ def load_or_build_dataset(cfg: ExperimentConfig, world: Any, out: Path, log: Cal
     log(f"built {len(dataset)} training states in {time.perf_counter() - started:.1f}s "
         f"({len(dataset.instructions)} distinct instructions)")
     return dataset
+
+
+def run_defaults(cfg: ExperimentConfig) -> dict:
+    """How the config ran its planner, kept in the checkpoint so that a command with no config (``demo``)
+    plans as the config would."""
+    return {"planner": cfg.planner.model_dump(mode="json", exclude={"checkpoint"}),
+            "onthefly": cfg.onthefly.model_dump(mode="json")}
+
+
+def stage_datasets(cfg: ExperimentConfig, final: PlanDataset, out: Path,
+                   log: Callable) -> list[tuple[int, PlanDataset]]:
+    """(end step, dataset) of each ``train.stages`` stage, then of the config's own data up to max_steps."""
+    schedule, end = [], 0
+    for k, stage in enumerate(cfg.train.stages):
+        scfg = stage_config(cfg, k)
+        world = registry.worlds.get(scfg.world.type)(scfg.world)
+        log(f"stage {k}: {stage.steps} steps on {stage.world or ''} {stage.data or ''}".rstrip())
+        ds = load_or_build_dataset(scfg, world, out, log, name=f"dataset-stage-{k}")
+        if ds.vocabulary != final.vocabulary or ds.size != final.size:
+            raise ValueError(f"train.stages[{k}]: its maps have another label vocabulary or size than the "
+                             "final stage's; one network cannot train on both")
+        end += stage.steps
+        schedule.append((end, ds))
+    schedule.append((cfg.train.max_steps, final))
+    return schedule
 
 
 def init_weights(pipe: PIPPipeline, spec: str, log: Callable[[str], None] = print) -> None:
@@ -198,13 +273,14 @@ def flushed_denormals() -> Iterator[None]:
 
 
 def train(cfg: ExperimentConfig, resume: bool = False, log: Callable[[str], None] = print,
-          progress: bool = True) -> Path:
+          progress: bool = True, overwrite: bool = False) -> Path:
     """Train, export the EMA weights to ``<output_dir>/final`` (fp16) and return that path."""
     with flushed_denormals():
-        return _train(cfg, resume, log, progress)
+        return _train(cfg, resume, log, progress, overwrite)
 
 
-def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], progress: bool) -> Path:
+def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], progress: bool,
+           overwrite: bool = False) -> Path:
     tc = cfg.train
     if tc.target == "world":  # e.g. a perception module of the world; the core does not know it
         world = registry.worlds.get(cfg.world.type)(cfg.world)
@@ -214,20 +290,23 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         torch.set_num_threads(tc.num_threads)
     torch.manual_seed(tc.seed)
     out = Path(tc.output_dir)
+    refuse_to_overwrite(out, resume, overwrite, log)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.yaml").write_text(dump_config(cfg))
     world = registry.worlds.get(cfg.world.type)(cfg.world)
     dataset = load_or_build_dataset(cfg, world, out, log)
+    schedule = stage_datasets(cfg, dataset, out, log)
 
     accelerator = Accelerator(mixed_precision=tc.mixed_precision, cpu=not torch.cuda.is_available())
     encoder = build_text_encoder(cfg.text_encoder)
     pipe = PIPPipeline.create(cfg.model, encoder, dataset.vocabulary, dataset.size,
-                              meta={"world": cfg.world.model_dump(mode="json")})
+                              meta={"world": cfg.world.model_dump(mode="json"), "run": run_defaults(cfg)})
     if tc.init_from:
         init_weights(pipe, tc.init_from, log)
-    pipe.encode_instructions(dataset.instructions)  # every distinct instruction, once
+    instructions = list(dict.fromkeys(t for _, ds in schedule for t in ds.instructions))
+    pipe.encode_instructions(instructions)  # every distinct instruction, once
     if cfg.model.token_center:
-        pipe.fit_token_mean(dataset.instructions)
+        pipe.fit_token_mean(instructions)
     modules = pipe.trainable_modules()
     params = [p for m in modules for p in m.parameters()]
     optimizer = torch.optim.AdamW(params, lr=tc.learning_rate, weight_decay=tc.weight_decay)
@@ -243,11 +322,26 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     ckpt = Checkpointer(out)
     start, wall_before = 0, 0.0
     if resume and (latest := ckpt.latest()) is not None:
-        state = ckpt.load(latest, [accelerator.unwrap_model(m) for m in pipe.trainable_modules()],
-                          optimizer, lr_scheduler, ema)
-        start, wall_before = state["step"], state.get("wall_seconds", 0.0)
-        log(f"resumed from {latest} at step {start}")
-    log(f"{num_parameters(pipe) / 1e6:.2f} M parameters, {len(dataset)} states, device {device}")
+        candidates = [latest] + [p for p in reversed(ckpt.saved()) if p != latest]
+        for path in candidates:
+            try:
+                state = ckpt.load(path, [accelerator.unwrap_model(m) for m in pipe.trainable_modules()],
+                                  optimizer, lr_scheduler, ema)
+            except Exception as err:  # noqa: BLE001 - any unreadable file: say which, try the one before
+                log(f"{path}: cannot be read ({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}); "
+                    "trying the checkpoint before it")
+                continue
+            start, wall_before = state["step"], state.get("wall_seconds", 0.0)
+            log(f"resumed from {path} at step {start}")
+            trim_log(out / "log.jsonl", start)
+            break
+        else:
+            raise RunFolderError(f"{out}: no checkpoint can be read ({', '.join(p.name for p in candidates)}); "
+                                 "start in another train.output_dir")
+    elif resume:
+        log(f"--resume: no checkpoint in {out} yet; starting at step 0")
+    log(f"{num_parameters(pipe) / 1e6:.2f} M parameters, "
+        f"{' then '.join(str(len(ds)) for _, ds in schedule)} states, device {device}")
     if tc.reader_pretrain_steps and start == 0:  # a resumed run has the pretrained reader in its checkpoint
         from film_pip.reader_pretraining import pretrain_reader
 
@@ -266,6 +360,7 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         for m in pipe.trainable_modules():
             m.train()
         gen = torch.Generator().manual_seed(tc.seed * 1_000_003 + step)
+        dataset = next(ds for end, ds in schedule if step < end)
         idx = torch.randint(0, len(dataset), (tc.batch_size,), generator=gen)
         with accelerator.autocast():
             loss = diffusion_loss(pipe, dataset, idx, gen, tc.positive_weight, device, t_weights,
@@ -284,6 +379,7 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
             log_file.flush()
             bar.set_postfix(loss=f"{loss.item():.4f}")
         if tc.eval_every and (done % tc.eval_every == 0 or done == tc.max_steps):
+            log(f"step {done}: evaluating the EMA weights on {tc.eval_episodes} held-out episodes")
             metrics = _eval_ema(pipe, ema, params, world, cfg)
             record = {"step": done, "wall_seconds": round(time.perf_counter() - started, 1), **metrics}
             log_file.write(json.dumps({"eval": record}) + "\n")
@@ -299,7 +395,8 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     ema.copy_to(params)
     pipe.to("cpu")
     pipe.meta["training"] = {"steps": tc.max_steps, "wall_seconds": round(time.perf_counter() - started, 1),
-                             "device": str(device), "seed": tc.seed, "states": len(dataset),
+                             "device": str(device), "seed": tc.seed, "states": sum(len(ds) for _, ds in schedule),
+                             "stages": [st.steps for st in tc.stages],
                              "init_from": tc.init_from}
     final = out / "final"
     pipe.save_pretrained(final, fp16=True)

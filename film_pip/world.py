@@ -41,6 +41,11 @@ class CapabilityError(RuntimeError):
     """A command asked a world for something it does not offer; the message says what it offers."""
 
 
+class WorldDataError(ValueError):
+    """A world's data (a dataset folder, a recording) is missing or unusable; the message names the
+    file or folder and how to point the world at it. The CLI shows it as one line."""
+
+
 class World(ABC):
     name: ClassVar[str]
     config_class: ClassVar[type[BaseModel]]

@@ -250,6 +250,17 @@ def test_objects_sit_at_their_5cm_pixel_inside_their_25cm_cell():
         cells = {c for t, c in task.scene.objects if t == kind}
         assert {tuple(map(int, rc)) for rc in zip(*np.nonzero(pool_max(sem[k], 5) >= 0.5))} == cells
     assert canvas_request(inputs, categories, "x").labels.shape == (48, 48)
+    # the canvas the world hands over is the one the slot would pool back from the 5 cm maps
+    for observability in ("full", "partial"):
+        task = AlfredNavWorld(AlfredNavWorldConfig(observability=observability)).make_task(task.episode)
+        for action in ["RotateLeft", "MoveAhead", "MoveAhead", "RotateRight", "MoveAhead"]:
+            task.step(action)
+        inputs = task.planner_inputs(categories)
+        handed = canvas_request(inputs, categories, "x")
+        pooled = canvas_request({k: v for k, v in inputs.items() if k != "canvas"}, categories, "x")
+        assert np.array_equal(handed.labels, pooled.labels) and np.array_equal(handed.passable, pooled.passable)
+        assert np.array_equal(handed.observed, pooled.observed) and handed.label_names == pooled.label_names
+        assert len(set(handed.labels.ravel().tolist())) > 3  # objects, obstacles, free and unknown all there
 
 
 def test_turned_frames_bring_the_heading_up_and_keep_samples_whole():
@@ -325,3 +336,36 @@ def test_shipped_alfred_checkpoints_play_unseen_episodes_without_collisions(tmp_
     eps = [e for e in build_episodes(traj) if not isinstance(e, EpisodeError)][:2]
     summary = world.evaluate(planner, eps, output=tmp_path / "res.jsonl", progress=False, log=lambda _: None)
     assert summary["episodes"] == 2 and summary["collisions"] == 0
+
+
+def test_the_success_rule_fails_a_stop_too_far_or_facing_away():
+    """ALFRED's rule: Stop within 1.5 m of the target, facing it within 45 degrees. Stops just inside,
+    just outside, and close but facing away, each played through the task's own Stop."""
+    from adapters.alfred.task import SUCCESS_RADIUS_M
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from adapters.film.geometry import Pose, heading_error
+
+    world = AlfredNavWorld(AlfredNavWorldConfig(observability="full"))
+    episode = world.example_episodes(1)[0]
+    t = episode.target.position
+    poses = [Pose(int(round(t.x / 0.25)) + dx, int(round(t.z / 0.25)) + dz, rot)
+             for dx in range(-9, 10) for dz in range(-9, 10) for rot in (0, 90, 180, 270)]
+
+    def dist(p):
+        return float(np.hypot(p.x - t.x, p.z - t.z))
+
+    inside = next(p for p in poses if 1.25 <= dist(p) <= SUCCESS_RADIUS_M and heading_error(p, t.x, t.z) <= 30)
+    outside = next(p for p in poses if SUCCESS_RADIUS_M + 0.05 <= dist(p) <= 1.8 and heading_error(p, t.x, t.z) <= 30)
+    away = next(p for p in poses if dist(p) <= 1.0 and heading_error(p, t.x, t.z) >= 90)
+    outcomes = {}
+    for name, pose in (("inside", inside), ("outside", outside), ("away", away)):
+        task = world.make_task(episode)
+        task.pose = pose
+        task.step("Stop")
+        outcomes[name] = task.success
+    assert outcomes == {"inside": True, "outside": False, "away": False}
+    task = world.make_task(episode)
+    task.pose = inside
+    task.step("RotateLeft")
+    task.step("RotateRight")  # at the goal, but never stopped
+    assert task.at_goal() and not task.success

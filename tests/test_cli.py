@@ -28,6 +28,9 @@ def test_cli_end_to_end(tmp_path):
 
     res = runner.invoke(main, ["train", str(cfg), "train.max_steps=2"])
     assert res.exit_code == 0, res.output
+    res = runner.invoke(main, ["train", str(cfg)])  # without --resume: refused, the run is kept
+    assert res.exit_code == 1 and "already holds a run (checkpoint-2, final): pass --resume" in res.output
+    assert "Traceback" not in res.output and (tmp_path / "run" / "checkpoint-2").is_dir()
     res = runner.invoke(main, ["train", str(cfg), "--resume"])  # continues 2 -> 4
     assert res.exit_code == 0, res.output
     assert "resumed from" in res.output
@@ -87,6 +90,29 @@ def test_missing_checkpoint_is_a_clear_error(tmp_path):
     assert ", ".join(f"builtin:{n}" for n in shipped) in res.output  # every shipped checkpoint is named
 
 
+def test_stages_train_on_their_own_data_first_and_bad_stage_keys_are_config_errors(tmp_path):
+    from film_pip.config import ConfigError, load_config
+    from film_pip.training import train
+
+    raw = tiny_config_dict(tmp_path, **{"max_steps": 4, "stages": [
+        {"steps": 2, "world": {"size": [6, 6]}, "data": {"episodes": 10}}]})
+    logs: list[str] = []
+    with pytest.raises(ValueError, match=r"train.stages\[0\]: its maps have another label vocabulary or size"):
+        train(load_config(raw=raw), progress=False, log=logs.append)
+    raw["train"]["stages"][0]["world"] = {"setting": "p-mo2g"}
+    raw["train"]["output_dir"] = str(tmp_path / "staged")
+    final = train(load_config(raw=raw), progress=False, log=logs.append)
+    assert "stage 0: 2 steps" in " ".join(logs) and "10 states" not in " ".join(logs)
+    staged = json.loads((tmp_path / "staged" / "dataset-stage-0" / "key.json").read_text())
+    assert staged["world"]["setting"] == "p-mo2g" and staged["data"]["episodes"] == 10
+    assert json.loads((final / "planner_config.json").read_text())["training"]["stages"] == [2]
+    for bad, field in [({"world": {"sizee": [6, 6]}}, "sizee"), ({"data": {"episodes": 0}}, "episodes"),
+                       ({"steps": 9}, "max_steps")]:
+        raw["train"]["stages"] = [{"steps": 2, **bad}]
+        with pytest.raises(ConfigError, match=field):
+            load_config(raw=raw)
+
+
 def test_init_from_copies_weights_and_rejects_other_architectures(tmp_path):
     from film_pip.config import load_config
     from film_pip.models.pipeline_pip import PIPPipeline
@@ -126,3 +152,42 @@ def test_plan_works_on_kuka_and_other_commands_say_what_a_world_offers(tmp_path)
         "Error: world 'kuka' does not support film-pip viz (it offers: generate, plan, quick_eval, training_set)")
     res = runner.invoke(main, ["run", config, "planner.type=expert"])
     assert res.exit_code != 0 and "world 'kuka' does not support film-pip run" in res.output
+    # another world's episode file: every line is skipped, and that is an error, not an empty success
+    mo1g = tmp_path / "mo1g.jsonl"
+    mo1g.write_text(runner.invoke(main, ["episodes", "compile", "--setting", "mo1g", "--n", "3"]).output)
+    res = runner.invoke(main, ["eval", config, "planner.type=expert", "--episodes", str(mo1g),
+                               "--output", str(tmp_path / "r.jsonl"), "--quiet"])
+    assert res.exit_code == 1 and "none of its 3 episode lines is a kuka episode" in res.output
+    res = runner.invoke(main, ["eval", config, "planner.type=expert", "--episodes", str(eps),
+                               "--output", str(tmp_path / "ok.jsonl"), "--quiet"])
+    assert res.exit_code == 0 and '"episodes": 1' in res.output
+
+
+def test_version():
+    res = CliRunner().invoke(main, ["--version"])
+    assert res.exit_code == 0 and res.output.startswith("film-pip, version ")
+
+
+def test_missing_world_data_is_one_line_saying_how_to_point_at_it(tmp_path):
+    config = str(Path(__file__).resolve().parents[1] / "configs" / "alfred-nav-fmm.yaml")
+    eps = tmp_path / "e.jsonl"
+    eps.write_text("\n")
+    res = CliRunner().invoke(main, ["eval", config, f"world.alfred_root={tmp_path / 'nowhere'}", "--episodes",
+                                    str(eps), "--output", str(tmp_path / "r.jsonl")])
+    assert res.exit_code == 1 and "Traceback" not in res.output
+    last = res.output.strip().splitlines()[-1]
+    assert last.startswith("Error: ") and "no ALFRED data here" in last and "world.alfred_root=DIR" in last
+
+
+@pytest.mark.parametrize("setting", ["mo1g", "p-mo2g"])
+def test_demo_runs_from_anywhere_on_the_checkpoints_own_settings(tmp_path, monkeypatch, setting):
+    """No config file is read: the shipped checkpoint keeps how its config ran it (planner_config.json
+    'run'), so the demo works from a wheel, in a folder with no checkout beside it."""
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(main, ["demo", "compile", "--setting", setting, "--n", "3", "--out", "show"])
+    assert res.exit_code == 0, res.output
+    assert res.output.count(" -> show/") == 3 and len(list((tmp_path / "show").glob("*.png"))) == 3
+    summary = json.loads(res.output[res.output.index("{"):])
+    assert summary["episodes"] == 3 and summary["executed_sr"] >= 66.0
+    info = json.loads((BUILTIN_DIR / f"compile-{setting}" / "planner_config.json").read_text())
+    assert info["run"]["planner"]["type"] == "pip" and "checkpoint" not in info["run"]["planner"]

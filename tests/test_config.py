@@ -91,3 +91,24 @@ def test_a_key_given_twice_names_its_file_and_lines(tmp_path):
     p.write_text("base: " + str(CONFIGS_DIR / "compile-mo1g.yaml") + "\ntrain:\n  max_steps: 3\n  max_steps: 4\n")
     with pytest.raises(ConfigError, match=r"c\.yaml:4: key 'max_steps' given twice"):
         load_config(p)
+
+
+def test_a_base_section_of_another_type_is_replaced_not_merged(tmp_path):
+    (tmp_path / "c.yaml").write_text(f"base: {CONFIGS_DIR / 'compile-mo1g.yaml'}\nplanner: {{type: fmm}}\n")
+    cfg = load_config(tmp_path / "c.yaml")  # the base's planner.checkpoint belonged to pip
+    assert cfg.planner.type == "fmm" and cfg.world.setting == "mo1g"
+    (tmp_path / "s.yaml").write_text(f"base: {CONFIGS_DIR / 'compile-mo1g.yaml'}\nplanner: {{num_inference_steps: 9}}\n")
+    same = load_config(tmp_path / "s.yaml")  # no type named: merged key by key
+    assert same.planner.num_inference_steps == 9 and same.planner.checkpoint == "builtin:compile-mo1g"
+
+
+@pytest.mark.parametrize("content, message", [
+    (b"world: {type: compile\n", r"bad\.yaml:2: not valid YAML"),
+    (b"world:\n  type: compile\n  setting: \xff\n", r"bad\.yaml:3: not UTF-8 text \(byte 0xff\)"),
+    (b"base: bad.yaml\n", r"bad\.yaml: base: makes a loop \(bad\.yaml -> bad\.yaml\)"),
+])
+def test_a_broken_config_file_is_one_line_naming_file_and_line(tmp_path, content, message):
+    (tmp_path / "bad.yaml").write_bytes(content)
+    with pytest.raises(ConfigError, match=message) as err:
+        load_config(tmp_path / "bad.yaml")
+    assert "\n" not in str(err.value)

@@ -374,3 +374,4 @@ def test_training_mix_follows_train_tasks_and_train_modes():
     assert sorted(mixed) == [1] * 8 + [2] * 16
     with pytest.raises(ValueError, match="train_modes"):
         KukaWorldConfig(train_modes=[])
+

@@ -3,8 +3,6 @@
 import json
 import random
 
-import numpy as np
-import pytest
 import torch
 
 from adapters.kuka import grammar

@@ -125,7 +125,10 @@ def test_swapping_the_backend_by_config_changes_only_the_planner(tmp_path):
         runs[name] = [json.loads(line) for line in (tmp_path / name / "results.jsonl").read_text().splitlines()]
     for a, b in zip(runs["pip"], runs["fmm"]):
         assert a["id"] == b["id"] and a["map_cells"] == b["map_cells"] and a["obstacle_iou"] == b["obstacle_iou"]
-    assert Path(runs["pip"][0]["gif"]).is_file()
+    import imageio.v3 as iio
+
+    frames = iio.imread(runs["pip"][0]["gif"])
+    assert frames.shape[1] > 300 + 60, "no legend and caption strip under the 300-pixel camera | map row"
 
 
 def test_a_detector_from_a_test_only_entry_point_is_picked_up_by_config(tmp_path, monkeypatch):

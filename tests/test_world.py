@@ -98,3 +98,38 @@ def test_n_shot_limits_plans():
     tasks = [CompileTask(e) for e in eps]
     stats = run_lockstep(tasks, FMMPlanner(), OnTheFlyConfig(shots=1))
     assert all(s.replans == 1 for s in stats)
+
+
+def test_gymnasium_makes_every_id_in_a_fresh_process():
+    """As the README says: the module prefix registers film-pip's ids, no import of our own first."""
+    import subprocess
+    import sys
+
+    code = ("import gymnasium as gym\n"
+            "for i in ('film_pip/CompILE-MO1G-v0', 'film_pip/CompILE-P-MO2G-v0', 'film_pip/Kuka-v0'):\n"
+            "    env = gym.make('adapters.envs:' + i)\n"
+            "    print(i, env.spec.id)\n"
+            "    env.close()\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.count("film_pip/") == 6
+    bare = subprocess.run([sys.executable, "-c", "import gymnasium as gym; gym.make('film_pip/Kuka-v0')"],
+                          capture_output=True, text=True, timeout=300)
+    assert bare.returncode != 0 and "Namespace film_pip not found" in bare.stderr  # why the prefix is needed
+
+
+def test_reaching_the_target_after_a_collision_is_a_failure():
+    """The success rule: the target entered with no collision on the way; the same walk without the bump
+    succeeds, so a rule that ignored collisions fails here."""
+    from film_pip.grid import canonical_path, path_actions
+
+    episode = parse_episode(GOLDEN)
+    clean, bumped = CompileTask(episode), CompileTask(episode)
+    for task in (clean, bumped):
+        task.agent = (5, 4)  # the obstacle at (5, 5) is to its right
+    route = path_actions(canonical_path(~clean.obstacles, clean.agent, clean.target_cell))
+    for task, actions in ((clean, route), (bumped, [3] + route)):
+        for action in actions:
+            task.step(action)
+    assert clean.agent == clean.target_cell and clean.success and clean.collisions == 0
+    assert bumped.agent == bumped.target_cell and bumped.collisions == 1 and not bumped.success

@@ -14,7 +14,8 @@ ALFRED_ROOT_HELP = ("ALFRED data folder holding json_2.1.0/ (default: $FILM_PIP_
 
 
 @click.command("alfred")
-@click.option("--split", type=click.Choice(["train", "valid_seen", "valid_unseen"]), required=True)
+@click.option("--split", type=click.Choice(["train", "valid_seen", "valid_unseen"]), required=True,
+              help="ALFRED split the trajectories come from")
 @click.option("--alfred-root", default=None, help=ALFRED_ROOT_HELP)
 @click.option("--limit", type=int, default=None, help="only the first N trajectories")
 def episodes_command(split: str, alfred_root: str | None, limit: int | None) -> None:

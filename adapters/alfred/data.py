@@ -15,11 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
+from film_pip.world import WorldDataError
+
 SPLITS = ("train", "valid_seen", "valid_unseen", "tests_seen", "tests_unseen")
 _CHECKOUT = Path(__file__).resolve().parents[2]
 
 
-class AlfredDataError(ValueError):
+class AlfredDataError(WorldDataError):
     """A file of the ALFRED data that cannot be used; the message names the file and the field."""
 
 
@@ -32,8 +34,8 @@ def resolve_root(root: str | Path | None = None) -> Path:
     path = Path(root) if root else default_root()
     if not (path / "json_2.1.0").is_dir():
         raise AlfredDataError(
-            f"{path}: no ALFRED data here (expected json_2.1.0/); pass --alfred-root DIR or set "
-            "FILM_PIP_ALFRED_ROOT")
+            f"{path}: no ALFRED data here (expected json_2.1.0/); point at it with world.alfred_root=DIR (a "
+            "config key), --alfred-root DIR (episodes, record) or FILM_PIP_ALFRED_ROOT")
     return path
 
 

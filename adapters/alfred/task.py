@@ -10,6 +10,7 @@ from adapters.alfred.episodes import AlfredEpisode
 from adapters.film.geometry import FILM_CELLS, Pose, heading_error
 from adapters.alfred.scene import SceneMap
 from adapters.alfred.visibility import CameraView, RayView
+from mapping.canvas import CanvasLayers
 
 SUCCESS_RADIUS_M = 1.5
 SUCCESS_HEADING_DEG = 45.0
@@ -104,7 +105,8 @@ class AlfredNavTask:
         return any(t == kind for t, _ in self.known_objects())
 
     def planner_inputs(self, categories: list[str]) -> dict:
-        """FILM's ``planner_inputs`` at 5 cm: the 48 x 48 knowledge upsampled x5, FILM's pose."""
+        """FILM's ``planner_inputs`` at 5 cm (the 48 x 48 knowledge upsampled x5, for FILM's own FMM) and
+        FILM's pose, with the 48 x 48 knowledge itself as ``canvas``."""
         up = lambda a: np.kron(a.astype(np.float32), np.ones((FILM_CELLS, FILM_CELLS), np.float32))  # noqa: E731
         obstacles = self.observed & ~self.scene.free
         # A non-free 25 cm cell is drawn as its centre 5 cm cell: ALFRED's reachable grid already keeps
@@ -116,10 +118,12 @@ class AlfredNavTask:
         sem = np.zeros((len(categories), size, size), np.float32)
         index = {c: i for i, c in enumerate(categories)}
         goal = np.zeros((size, size), np.float32)
+        layers = CanvasLayers(obstacles, self.observed.copy(), np.zeros((len(categories),) + obstacles.shape, bool))
         for kind, cell in self.known_objects():
             footprint = self._footprint(kind, cell)
             if kind in index:
                 sem[index[kind]][footprint] = 1.0
+                layers.semantic[index[kind]][cell] = True
             if kind == self.episode.target.type:
                 goal[footprint] = 1.0
         r, c = self.cell
@@ -129,6 +133,7 @@ class AlfredNavTask:
             "pose_pred": np.array([(c * FILM_CELLS + half) * 0.05, (r * FILM_CELLS + half) * 0.05,
                                    self.scene.frame.film_o(self.pose.rotation), 0, size, 0, size], np.float32),
             "goal": goal, "found_goal": int(goal.any()), "wait": False, "sem_map_pred": sem,
+            "canvas": layers,  # the same map at the canvas' cells, for grid backends (no pooling back)
         }
 
     def _footprint(self, kind: str, cell: tuple[int, int]) -> tuple[slice, slice]:

@@ -7,8 +7,6 @@ renders FILM's ``planner_inputs`` from what the agent has seen, the slot answers
 
 from __future__ import annotations
 
-import json
-from collections import defaultdict
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Literal
@@ -16,13 +14,14 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from adapters.alfred import commands
-from adapters.alfred.data import AlfredDataError, iter_trajectories, load_floor_plan, load_trajectory, resolve_root
+from adapters.alfred.data import AlfredDataError, iter_trajectories, resolve_root
 from adapters.alfred.episodes import AlfredEpisode, EpisodeError, build_episodes, episode_line, read_episodes
-from adapters.alfred.scene import SceneMap, build_scene
+from adapters.alfred.play import SceneCache, first_episodes, play_episode, result_lines
+from adapters.alfred.summary import summarize
+from adapters.alfred.scene import SceneMap
 from adapters.alfred.visibility import view_of
 from adapters.alfred.task import SUCCESS_RADIUS_M, AlfredNavTask
 from adapters.alfred.training import training_set
-from adapters.film.conventions import ACTION_NAMES
 from adapters.film.arrival import ArrivalConfig
 from adapters.film.search import SearchConfig
 from film_pip.config import TypedConfig
@@ -105,29 +104,19 @@ class AlfredNavWorld(World):
 
     def example_episodes(self, n: int) -> list[AlfredEpisode]:
         """The first n episodes of the valid_unseen split."""
-        out: list[AlfredEpisode] = []
-        for traj in iter_trajectories("valid_unseen", self.config.alfred_root):
-            if not isinstance(traj, AlfredDataError):
-                out += [e for e in build_episodes(traj) if not isinstance(e, EpisodeError)]
-            if len(out) >= n:
-                break
-        return out[:n]
+        return first_episodes(n, self.config.alfred_root)
 
     def __init__(self, config: AlfredNavWorldConfig | None = None):
         super().__init__(config)
         self.root = resolve_root(self.config.alfred_root)
-        self._scenes: dict[str, SceneMap] = {}
+        self._scenes = SceneCache(self.root, self.config.map_size)
         self._eval_episodes: list[AlfredEpisode] | None = None
 
     def read(self, path: str | Path):
         return read_episodes(path)
 
     def scene(self, episode: AlfredEpisode) -> SceneMap:
-        key = episode.trajectory_key
-        if key not in self._scenes:
-            traj = load_trajectory(self.root / "json_2.1.0" / key / "traj_data.json", episode.split)
-            self._scenes[key] = build_scene(traj, load_floor_plan(traj.floor_plan, self.root), self.config.map_size)
-        return self._scenes[key]
+        return self._scenes(episode)
 
     def make_task(self, episode: AlfredEpisode) -> AlfredNavTask:
         return AlfredNavTask(episode, self.scene(episode), self.config.observability, view_of(self.config))
@@ -140,8 +129,7 @@ class AlfredNavWorld(World):
         import random
         import tempfile
 
-        from adapters.alfred.data import floor_plan_of, iter_trajectories, trajectory_files
-        from adapters.alfred.episodes import build_episodes
+        from adapters.alfred.data import floor_plan_of, trajectory_files
 
         if self._eval_episodes is None:  # read once; training calls this every eval_every steps
             held = self.config.eval_split == "holdout"
@@ -160,79 +148,14 @@ class AlfredNavWorld(World):
 
     def play(self, planner, episode: AlfredEpisode, record: list | None = None) -> tuple[AlfredNavTask, dict]:
         """Play one episode; ``record`` (a list) receives each step's (planner_inputs, action id)."""
-        from adapters.film.planner import FILMPlanner
-
-        task = self.make_task(episode)
-        if isinstance(planner, ExpertPlanner):
-            for action in episode.expert_actions[: episode.max_steps - 1]:
-                task.step(action)
-            if not task.done:
-                task.step("Stop")
-            return task, {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
-        slot = (planner if isinstance(planner, FILMPlanner)
-                else FILMPlanner(planner, self.config.search, self.config.arrival))
-        categories = task.scene.object_types()
-        slot.reset(self.episode_info(episode, categories))
-        while not task.done:
-            inputs = task.planner_inputs(categories)
-            action = slot.plan(inputs)
-            if record is not None:
-                record.append((inputs, int(action)))
-            task.step(ACTION_NAMES[int(action)])
-        return task, dict(slot.stats)
-
-    @staticmethod
-    def episode_info(episode: AlfredEpisode, categories: list[str]) -> dict:
-        """What FILM's agent knows at a subgoal's start, as the slot's ``reset`` receives it."""
-        return {"instruction": episode.instruction, "task_desc": episode.task_desc,
-                "categories": categories, "goal_type": episode.target.type}
+        return play_episode(self.make_task(episode), planner, self.config.search, self.config.arrival, record)
 
     def evaluate(self, planner, items: Iterable[AlfredEpisode | EpisodeError], otf=None, *, output: str | Path,
                  progress: bool = True, log=None, **_: object) -> dict:
         """Play every episode, append one result line each (resumable), return and write the summary."""
-        def play_one(ep: AlfredEpisode) -> tuple[dict, dict]:
-            try:
-                task, stats = self.play(planner, ep)
-            except (AlfredDataError, OSError) as err:
-                raise EpisodeError(str(err)) from None
-            result = {"id": ep.id, "success": task.success, "actions": task.actions,
-                      "poses": [p.as_dict() for p in task.poses], "steps": task.steps, "collisions": task.collisions}
-            return result, {"id": ep.id, "expert_steps": len(ep.expert_actions) + 1,
-                            "final_distance_m": round(task.distance_to_target(), 3), **stats}
-
-        return evaluate_episodes(items, output, play_one, self.summarize, progress=progress, log=log)
+        return evaluate_episodes(items, output, lambda ep: result_lines(lambda e: self.play(planner, e), ep),
+                                 self.summarize, progress=progress, log=log)
 
     @staticmethod
     def summarize(results: Path, metrics: Path) -> dict:
         return summarize(results, metrics)
-
-
-def summarize(results: Path, metrics: Path) -> dict:
-    """SR and PLW-SR per episode; task SR, GC and PLW-GC over each trajectory-annotation's subgoals."""
-    res = {r["id"]: r for r in map(json.loads, results.read_text().splitlines()) if r}
-    side = {m["id"]: m for m in map(json.loads, metrics.read_text().splitlines()) if m} if metrics.is_file() else {}
-    if not res:
-        return {"episodes": 0}
-    n = len(res)
-    plw, groups = 0.0, defaultdict(list)
-    for rid, r in res.items():
-        expert = side.get(rid, {}).get("expert_steps", r["steps"])
-        weight = expert / max(expert, r["steps"], 1)
-        plw += weight * r["success"]
-        groups[rid.rsplit("/", 1)[0]].append((r["success"], expert, r["steps"]))
-    task_sr = sum(all(s for s, _, _ in g) for g in groups.values()) / len(groups)
-    gc = sum(sum(s for s, _, _ in g) / len(g) for g in groups.values()) / len(groups)
-    plw_gc = sum(
-        (sum(s for s, _, _ in g) / len(g)) * sum(e for _, e, _ in g) / max(sum(e for _, e, _ in g), sum(k for _, _, k in g))
-        for g in groups.values()) / len(groups)
-    mean = lambda key: sum(m.get(key, 0) for m in side.values()) / max(len(side), 1)  # noqa: E731
-    steps = sum(r["steps"] for r in res.values())
-    return {
-        "episodes": n, "trajectories": len(groups),
-        "sr": 100.0 * sum(r["success"] for r in res.values()) / n, "plw_sr": 100.0 * plw / n,
-        "task_sr": 100.0 * task_sr, "gc": 100.0 * gc, "plw_gc": 100.0 * plw_gc,
-        "collisions": sum(r["collisions"] for r in res.values()),
-        "psi_repairs": int(sum(m.get("repairs", 0) for m in side.values())),
-        "steps_mean": steps / n, "replans_mean": mean("replans"), "denoiser_calls_mean": mean("denoiser_calls"),
-        "planning_ms_per_step": 1000.0 * sum(m.get("planning_seconds", 0.0) for m in side.values()) / max(steps, 1),
-    }

@@ -20,8 +20,8 @@ def plan_once(task: CompileTask, planner, picture: str | Path) -> dict:
     episode = task.episode
     result = planner.plan(task.plan_request())
     draw_plan(task.labels(), task.label_names, picture, path_map=result.path_map, goal_map=result.goal_map,
-              trajectory=result.waypoints, observed=task.observed, target=task.target_cell,
-              title=f"{episode.id}: {episode.instruction}")
+              trajectory=result.waypoints, observed=task.observed, target=task.target_cell, route="plan",
+              title=f"{episode.id}: {episode.instruction}\nfirst plan: {len(result.actions)} moves")
     return {"id": episode.id, "actions": [ACTION_NAMES[a] for a in result.actions],
             "waypoints": [list(c) for c in result.waypoints], "denoiser_calls": result.denoiser_calls,
             "seconds": round(result.seconds, 4), "repairs": result.repairs, "picture": str(picture)}
@@ -74,9 +74,10 @@ def demo(world, planner, otf, out_dir: str | Path, n: int, seed: int, echo: Call
 
 
 @click.command("compile")
-@click.option("--setting", type=click.Choice(["mo1g", "p-mo2g"]), default="mo1g", show_default=True)
+@click.option("--setting", type=click.Choice(["mo1g", "p-mo2g"]), default="mo1g", show_default=True,
+              help="MO1G: go to one object; P-MO2G: to one object by way of another")
 @click.option("--n", "n", type=int, default=1000, show_default=True, help="episodes to write")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True, help="seed of the grids and sentences")
 @click.option("--phrasings", type=click.Choice(["canonical", "train", "heldout"]), default="canonical",
               show_default=True, help="canonical: the paper's sentence; train / heldout: paraphrase sets")
 @click.option("--authors-generator", is_flag=True,

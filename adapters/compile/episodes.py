@@ -9,7 +9,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from film_pip.episode_files import EpisodeError, parse_line, read_lines
+from film_pip.episode_files import MAX_INSTRUCTION_CHARS, EpisodeError, parse_line, read_lines
 
 __all__ = ["Episode", "EpisodeError", "ObjectSpec", "episode_line", "parse_episode", "read_episodes"]
 
@@ -32,7 +32,7 @@ class Episode(BaseModel):
     agent: tuple[int, int]
     obstacles: list[tuple[int, int]]
     objects: list[ObjectSpec]
-    instruction: str = Field(min_length=1)
+    instruction: str = Field(min_length=1, max_length=MAX_INSTRUCTION_CHARS)
     target: str
     reference: str | None = None
     view_radius: int | None = Field(None, ge=1)

@@ -20,6 +20,7 @@ from tqdm.auto import tqdm
 from adapters.compile.episodes import Episode, EpisodeError
 from adapters.compile.task import CompileTask
 from film_pip.config import OnTheFlyConfig
+from film_pip.episode_files import metrics_path, repair_results, write_record
 from film_pip.onthefly import RunStats, run_lockstep
 from film_pip.planners.base import Planner
 from film_pip.viz import draw_plan
@@ -114,12 +115,16 @@ def run_batches(planner: Planner, episodes: list[Episode], otf: OnTheFlyConfig, 
                 progress: bool = False, make_task: Callable[[Episode], CompileTask] = CompileTask,
                 ) -> Iterable[tuple[CompileTask, RunStats]]:
     bar = tqdm(total=len(episodes), desc="episodes", disable=not progress, dynamic_ncols=True)
-    for start in range(0, len(episodes), batch_size):
-        tasks = [make_task(ep) for ep in episodes[start: start + batch_size]]
-        planner.reset()
-        for task, stats in zip(tasks, run_lockstep(tasks, planner, otf)):
-            bar.update(1)
-            yield task, stats
+    by_size: dict[tuple, list[Episode]] = {}
+    for ep in episodes:  # a lockstep batch plans one canvas size; an odd-sized episode waits for its own
+        by_size.setdefault(tuple(ep.size), []).append(ep)
+    for group in by_size.values():
+        for start in range(0, len(group), batch_size):
+            tasks = [make_task(ep) for ep in group[start: start + batch_size]]
+            planner.reset()
+            for task, stats in zip(tasks, run_lockstep(tasks, planner, otf)):
+                bar.update(1)
+                yield task, stats
     bar.close()
 
 
@@ -128,8 +133,8 @@ def evaluate(planner: Planner, items: Iterable[Episode | EpisodeError], otf: OnT
              viz_dir: str | Path | None = None, log=lambda m: print(m, file=sys.stderr),
              make_task: Callable[[Episode], CompileTask] = CompileTask) -> dict:
     out = Path(output) if output else None
-    sidecar = out.with_name(out.name.removesuffix(".jsonl") + ".metrics.jsonl") if out else None
-    done_ids = {r["id"] for r in _read_jsonl(out)} if out else set()
+    sidecar = metrics_path(out) if out else None
+    done_ids = repair_results(out, log) if out else set()
     episodes, invalid, seen = [], 0, set()
     for item in items:
         if isinstance(item, EpisodeError):
@@ -153,10 +158,8 @@ def evaluate(planner: Planner, items: Iterable[Episode | EpisodeError], otf: OnT
             results.append(res)
             metrics.append(met)
             if fres and fmet:
-                fres.write(json.dumps(res) + "\n")
-                fres.flush()
-                fmet.write(json.dumps(met) + "\n")
-                fmet.flush()
+                write_record(fres, res)
+                write_record(fmet, met)
             if viz_dir is not None:
                 draw_episode(task, stats, Path(viz_dir) / f"{task.episode.id}.png")
     finally:

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
+from tqdm.auto import tqdm
 from pydantic import Field
 
 from adapters.compile import commands
@@ -18,7 +20,6 @@ from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import gaussian_blob, in_grid, move_action, step_cell
 from film_pip.world import World
 
-DEMO_CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
 class CompileWorldConfig(TypedConfig):
@@ -74,7 +75,7 @@ class CompileWorld(World):
             episodes = self.generate(data.episodes, data.seed, data.phrasings)
         rng = np.random.default_rng(data.seed + 7)
         builder = DatasetBuilder(self.vocabulary())
-        for ep in episodes:
+        for ep in tqdm(episodes, desc="compile states", dynamic_ncols=True, mininterval=2.0):
             self.add_expert_states(builder, ep, rng, data.states_per_episode)
             for _ in range(data.offpath_states):
                 self.add_offpath_state(builder, ep, rng, data.max_detour)
@@ -144,11 +145,18 @@ class CompileWorld(World):
         return commands.draw_results(results, episodes, out_dir, limit, gif, log)
 
     def demo(self, out_dir: str | Path, n: int, seed: int, echo=print) -> dict:
-        """The shipped planner of this setting (``configs/compile-<setting>.yaml``) on n fresh episodes."""
+        """The shipped planner of this setting (``builtin:compile-<setting>``) on n fresh episodes, run as
+        its training config ran it (the checkpoint keeps that config's world, planner and on-the-fly
+        sections)."""
         from film_pip.config import load_config
         from film_pip.planners import build_planner
+        from film_pip.planners.pip import resolve_checkpoint
 
-        cfg = load_config(DEMO_CONFIGS / f"compile-{self.config.setting}.yaml")
+        spec = f"builtin:compile-{self.config.setting}"
+        info = json.loads((resolve_checkpoint(spec) / "planner_config.json").read_text())
+        run = info["run"]
+        cfg = load_config(raw={"world": info["world"], "planner": {**run["planner"], "checkpoint": spec},
+                               "onthefly": run["onthefly"]})
         world = CompileWorld(cfg.world)
         return commands.demo(world, build_planner(cfg.planner), cfg.onthefly, out_dir, n, seed, echo)
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import re
 import time
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -37,8 +38,8 @@ from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
 from adapters.film.search import SearchConfig, best_look, frontier_leg
 from film_pip.grid import in_grid
 from film_pip.planners.base import Planner, build_planner
-from mapping.canvas import pool_max
-from film_pip.types import AGENT, FREE, OBSTACLE, SPECIAL_LABELS, UNKNOWN, Plan, PlanRequest
+from film_pip.types import Plan, PlanRequest
+from mapping.canvas import CanvasLayers, label_canvas, pool_max
 
 
 
@@ -56,32 +57,26 @@ def instruction_of(episode_info: dict) -> str:
 def canvas_request(inputs: dict, categories: list[str], instruction: str,
                    visited: np.ndarray | None = None, instruction_heading: float | None = None,
                    blocked: np.ndarray | None = None) -> PlanRequest:
-    """FILM's planner_inputs as a 48 x 48 PlanRequest (labels, passable, agent, observed);
-    ``blocked`` cells (where a move failed) are obstacles whatever the map says."""
+    """FILM's planner_inputs as a 48 x 48 PlanRequest (labels, passable, agent, observed): the map's
+    ``canvas`` layers where the world hands them over, else FILM's 5 cm maps pooled. ``blocked`` cells
+    (where a move failed) are obstacles whatever the map says."""
     (row, col), heading = pose_to_cell(inputs["pose_pred"])
-    obstacle = pool_max(np.asarray(inputs["map_pred"], np.float32), FILM_CELLS) >= 0.5
+    layers = inputs.get("canvas")
+    if layers is None:
+        layers = CanvasLayers.pooled(inputs["map_pred"], inputs.get("exp_pred", np.ones_like(inputs["map_pred"])),
+                                     inputs.get("sem_map_pred") if len(categories) else None, FILM_CELLS)
+    obstacle = layers.obstacle.copy()
     if blocked is not None:
         obstacle |= blocked
-    explored = pool_max(np.asarray(inputs.get("exp_pred", np.ones_like(inputs["map_pred"])), np.float32), FILM_CELLS) >= 0.5
     if visited is not None:
         obstacle &= ~visited  # a cell the agent stood on is free, whatever the map says
-    words = [humanize(c) for c in categories]
-    names = list(dict.fromkeys(list(SPECIAL_LABELS) + words))
-    ids = {n: i for i, n in enumerate(names)}
-    labels = np.full(obstacle.shape, ids[FREE], np.int64)
-    labels[obstacle] = ids[OBSTACLE]
-    sem = inputs.get("sem_map_pred")
-    if sem is not None and len(categories):
-        pooled = pool_max(np.asarray(sem, np.float32), FILM_CELLS) >= 0.5
-        for k, name in enumerate(words[: pooled.shape[0]]):
-            labels[pooled[k]] = ids[name]
     agent = (row // FILM_CELLS, col // FILM_CELLS)
-    labels[agent] = ids[AGENT]
-    labels[~explored] = ids[UNKNOWN]
+    labels, names = label_canvas(CanvasLayers(obstacle, layers.explored, layers.semantic),
+                                 [humanize(c) for c in categories], agent)
     passable = ~obstacle
     passable[agent] = True
     return PlanRequest(labels=labels, label_names=names, passable=passable, agent=agent, instruction=instruction,
-                       observed=explored, heading=int(round(heading)) % 360,
+                       observed=layers.explored, heading=int(round(heading)) % 360,
                        instruction_heading=None if instruction_heading is None else int(round(instruction_heading)) % 360)
 
 
@@ -98,6 +93,59 @@ def _turn_to_look(request: PlanRequest, heading: float, min_gain: int) -> int | 
     return None if target is None else face_heading(heading, target)
 
 
+@dataclass
+class EpisodeContext:
+    """What the slot was told at the episode's start, and the heading the instruction was given in."""
+
+    instruction: str = ""
+    categories: list[str] = field(default_factory=list)
+    goal_type: str | None = None
+    instruction_heading: float | None = None  # the heading at the episode's first step
+
+
+@dataclass
+class RouteState:
+    """The route being walked: canvas cells still ahead, where it was meant to end, and its plan."""
+
+    cells: list[tuple[int, int]] = field(default_factory=list)
+    end: tuple[int, int] | None = None
+    plan: Plan | None = None
+
+    def follow(self, plan: Plan) -> None:
+        self.plan, self.cells, self.end = plan, list(plan.waypoints[1:]), plan.goal_cell
+
+    def walk(self, leg: list[tuple[int, int]], end: tuple[int, int] | None = None) -> None:
+        """A leg of the slot's own (the last leg, a frontier) instead of the plan's route."""
+        self.cells, self.end = list(leg), (leg[-1] if leg else end)
+
+
+@dataclass
+class ContactMap:
+    """Canvas cells stood on, and those a MoveAhead failed into (FILM's collision map)."""
+
+    visited: np.ndarray | None = None
+    blocked: np.ndarray | None = None
+    last_move: tuple[tuple[int, int], int] | None = None  # (FILM cell, action) of the last step
+
+
+@dataclass
+class SearchState:
+    """The search for a goal object not yet seen (``adapters/film/search.py``)."""
+
+    found_before: bool = False
+    look_turns: int = 0  # quarter turns looking for the goal object where the plan ended
+    look_arounds: int = 0
+
+
+@dataclass
+class ArrivalState:
+    """The walk to a goal object in sight (``adapters/film/arrival.py``)."""
+
+    last_legs: int = 0
+    stop_looks: int = 0  # quarter turns looking around before a stop (ArrivalConfig.look_before_stop)
+    looked_since_plan: bool = False
+
+
 class FILMPlanner:
     def __init__(self, backend: Planner | FILMFMM, search: SearchConfig | None = None,
                  arrival: ArrivalConfig | None = None):
@@ -112,39 +160,37 @@ class FILMPlanner:
 
     def reset(self, episode_info: dict | None = None) -> None:
         info = episode_info or {}
-        self.instruction: str = instruction_of(info)
-        self.categories: list[str] = list(info.get("categories", []))
-        self.goal_type: str | None = info.get("goal_type")
-        self.route: list[tuple[int, int]] = []
-        self.plan_obj: Plan | None = None
-        self.route_end: tuple[int, int] | None = None  # where the current route was meant to end
-        self.visited: np.ndarray | None = None
-        self.blocked: np.ndarray | None = None  # canvas cells a MoveAhead failed into: FILM's collision map
-        self.last_move: tuple[tuple[int, int], int] | None = None  # (FILM cell, action) of the last step
-        self.instruction_heading: float | None = None  # the heading at the episode's first step
-        self.found_before = False
-        self.look_turns = 0  # quarter turns looking for the goal object where the plan ended
-        self.look_arounds = 0
-        self.last_legs = 0
-        self.stop_looks = 0  # quarter turns looking around before a stop (ArrivalConfig.look_before_stop)
-        self.looked_since_plan = False
+        self.episode = EpisodeContext(instruction_of(info), list(info.get("categories", [])), info.get("goal_type"))
+        self.route = RouteState()
+        self.contact = ContactMap()
+        self.searching = SearchState()
+        self.arriving = ArrivalState()
         self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
         if isinstance(self.backend, FILMFMM):
             self.backend.reset()
         else:
             self.backend.reset(info)
 
+    @property
+    def plan_obj(self) -> Plan | None:
+        """The grid backend's latest plan (pictures draw it)."""
+        return self.route.plan
+
+    @property
+    def blocked(self) -> np.ndarray | None:
+        return self.contact.blocked
+
     def plan(self, planner_inputs: dict) -> int:
         """FILM's action id for this step."""
         started = time.perf_counter()
         (cell, heading) = pose_to_cell(planner_inputs["pose_pred"])
-        if self.instruction_heading is None:
-            self.instruction_heading = heading
+        if self.episode.instruction_heading is None:
+            self.episode.instruction_heading = heading
         if isinstance(self.backend, FILMFMM):
             action, _ = self.backend.act(planner_inputs, cell, heading)
         else:
             action = self._grid_step(planner_inputs, cell, heading)
-        self.last_move = (cell, int(action))
+        self.contact.last_move = (cell, int(action))
         self.stats["planning_seconds"] += time.perf_counter() - started
         return action
 
@@ -152,37 +198,38 @@ class FILMPlanner:
     def _grid_step(self, inputs: dict, cell: tuple[int, int], heading: float) -> int:
         canvas_cell = (cell[0] // FILM_CELLS, cell[1] // FILM_CELLS)
         shape = tuple(s // FILM_CELLS for s in np.asarray(inputs["map_pred"]).shape)
-        if self.visited is None or self.visited.shape != shape:
-            self.visited, self.blocked = np.zeros(shape, bool), np.zeros(shape, bool)
-        self.visited[canvas_cell] = True
-        if self.last_move == (cell, MOVE_AHEAD):  # the move failed into something the map has not seen
+        contact = self.contact
+        if contact.visited is None or contact.visited.shape != shape:
+            contact.visited, contact.blocked = np.zeros(shape, bool), np.zeros(shape, bool)
+        contact.visited[canvas_cell] = True
+        if contact.last_move == (cell, MOVE_AHEAD):  # the move failed into something the map has not seen
             o = np.radians(heading)
             ahead = (canvas_cell[0] + int(round(np.sin(o))), canvas_cell[1] + int(round(np.cos(o))))
-            if in_grid(ahead, shape) and not self.visited[ahead]:
-                self.blocked[ahead] = True
-        request = canvas_request(inputs, self.categories, self.instruction, self.visited, self.instruction_heading,
-                                 self.blocked)
-        while self.route and self.route[0] == canvas_cell:
-            self.route.pop(0)
+            if in_grid(ahead, shape) and not contact.visited[ahead]:
+                contact.blocked[ahead] = True
+        ep = self.episode
+        request = canvas_request(inputs, ep.categories, ep.instruction, contact.visited, ep.instruction_heading,
+                                 contact.blocked)
+        route = self.route
+        while route.cells and route.cells[0] == canvas_cell:
+            route.cells.pop(0)
         found = bool(inputs.get("found_goal"))
-        stale = (not self.route and self.plan_obj is None) or (found and not self.found_before) or (
-            bool(self.route) and not request.passable[self.route[0]])
-        if not self.route and self.route_end is not None and self.route_end != canvas_cell:
+        stale = (not route.cells and route.plan is None) or (found and not self.searching.found_before) or (
+            bool(route.cells) and not request.passable[route.cells[0]])
+        if not route.cells and route.end is not None and route.end != canvas_cell:
             stale = True  # pushed off the route: plan again from here
-        self.found_before = found
+        self.searching.found_before = found
         if stale:
             self._replan(request)
             if self.arrival.direct_when_found and _goal_seen(inputs) is not None:
-                self.route, self.route_end = [], canvas_cell  # skip the painted route: _arrive walks to the stand
-        if self.route:
-            return self._towards(self.route[0], cell, heading)
+                route.walk([], canvas_cell)  # skip the painted route: _arrive walks to the stand
+        if route.cells:
+            return self._towards(route.cells[0], cell, heading)
         return self._arrive(request, inputs, cell, heading)
 
     def _replan(self, request: PlanRequest) -> None:
         plan = self.backend.plan(request)
-        self.plan_obj = plan
-        self.route = list(plan.waypoints[1:])
-        self.route_end = plan.goal_cell
+        self.route.follow(plan)
         self.stats["replans"] += 1
         self.stats["denoiser_calls"] += plan.denoiser_calls
         self.stats["repairs"] += plan.repairs
@@ -196,27 +243,28 @@ class FILMPlanner:
             turn = self._stop_look(request, heading)
             if turn is not None:
                 return turn
-            instances = weighted_instances(pool_max(goal, FILM_CELLS), goal, self.plan_obj, request.agent, FILM_CELLS)
+            instances = weighted_instances(pool_max(goal, FILM_CELLS), goal, self.route.plan, request.agent, FILM_CELLS)
             stand = stand_for(request.passable, request.agent, instances, heading, self.arrival.reach_m,
                               self.arrival.hedge_reach_m)
             if stand is not None:
                 leg, facing = stand
                 if not leg:
                     return face_heading(heading, facing)
-                if self.last_legs < self.arrival.max_last_legs:
-                    self.last_legs += 1
-                    self.route, self.route_end = leg, leg[-1]
-                    return self._towards(self.route[0], cell, heading)
+                if self.arriving.last_legs < self.arrival.max_last_legs:
+                    self.arriving.last_legs += 1
+                    self.route.walk(leg)
+                    return self._towards(self.route.cells[0], cell, heading)
             top = max(instances, key=lambda inst: inst.weight).mask
             return face_then_stop(goal & np.kron(top, np.ones((FILM_CELLS, FILM_CELLS), bool)), cell, heading)
-        if self.look_turns < 3:
+        searching = self.searching
+        if searching.look_turns < 3:
             turn = self._look_turn(request, heading)
             if turn is not None:
-                self.look_turns += 1
+                searching.look_turns += 1
                 return turn
-        self.look_turns = 0
-        if self.look_arounds < self.search.max_look_arounds:
-            self.look_arounds += 1
+        searching.look_turns = 0
+        if searching.look_arounds < self.search.max_look_arounds:
+            searching.look_arounds += 1
             action = self._replan_and_go(request, cell, heading)
             if action is not None:
                 return action
@@ -225,8 +273,8 @@ class FILMPlanner:
         if request.observed is not None:
             leg = frontier_leg(request.passable, request.observed, request.agent)
             if leg:
-                self.route, self.route_end = leg, leg[-1]
-                return self._towards(self.route[0], cell, heading)
+                self.route.walk(leg)
+                return self._towards(self.route.cells[0], cell, heading)
         return STOP
 
     def _stop_look(self, request: PlanRequest, heading: float) -> int | None:
@@ -235,16 +283,17 @@ class FILMPlanner:
         over, a new plan from what they showed, so that its goal channel chooses among every instance now
         on the map. None: go on to the stop."""
         least = self.arrival.look_before_stop
-        if least and request.observed is not None and self.stop_looks < self.arrival.max_stop_looks:
+        arriving = self.arriving
+        if least and request.observed is not None and arriving.stop_looks < self.arrival.max_stop_looks:
             turn = _turn_to_look(request, heading, least)
             if turn is not None:
-                self.stop_looks += 1
-                self.looked_since_plan = True
+                arriving.stop_looks += 1
+                arriving.looked_since_plan = True
                 return turn
-        if self.looked_since_plan:
-            self.looked_since_plan = False
+        if arriving.looked_since_plan:
+            arriving.looked_since_plan = False
             self._replan(request)
-            self.route, self.route_end = [], request.agent
+            self.route.walk([], request.agent)
         return None
 
     def _look_turn(self, request: PlanRequest, heading: float) -> int | None:
@@ -257,7 +306,7 @@ class FILMPlanner:
     def _replan_and_go(self, request: PlanRequest, cell: tuple[int, int], heading: float) -> int | None:
         """A new plan from here and the first action along it; None when it does not move."""
         self._replan(request)
-        return self._towards(self.route[0], cell, heading) if self.route else None
+        return self._towards(self.route.cells[0], cell, heading) if self.route.cells else None
 
     @staticmethod
     def _towards(waypoint: tuple[int, int], cell: tuple[int, int], heading: float) -> int:

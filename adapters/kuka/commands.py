@@ -28,10 +28,12 @@ def plan_once(episode: KukaEpisode, blocks: dict, plan: Plan, picture: str | Pat
 
 
 @click.command("kuka")
-@click.option("--task", type=click.Choice(["stack", "rearrange"]), required=True)
-@click.option("--mode", type=click.Choice(["single", "multi"]), required=True)
+@click.option("--task", type=click.Choice(["stack", "rearrange"]), required=True,
+              help="stack: one tower; rearrange: disjoint pairs")
+@click.option("--mode", type=click.Choice(["single", "multi"]), required=True,
+              help="single: one constraint; multi: several, each with its sentence")
 @click.option("--n", "n", type=int, default=100, show_default=True, help="episodes to write")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True, help="seed of the scenes and sentences")
 @click.option("--instructions", type=click.Choice(["simple", "complex", "dev", "grammar"]), default="simple",
               show_default=True,
               help="simple: the two trained templates; complex: the held-out paraphrases (CI); dev: the "

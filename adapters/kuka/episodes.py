@@ -80,6 +80,8 @@ class KukaEpisode:
 
 
 def _check_constraints(where: str, task: str, blocks: dict, constraints: list) -> list[tuple[str, str]]:
+    if not isinstance(constraints, list) or not constraints:
+        raise EpisodeError(where, "constraints", f"expected a list of [top, bottom] pairs, got {constraints!r}"[:120])
     out = []
     for i, c in enumerate(constraints):
         if not (isinstance(c, (list, tuple)) and len(c) == 2 and all(isinstance(b, str) for b in c)):
@@ -126,6 +128,9 @@ def _check_sentence(where: str, field_name: str, sentence, constraint: tuple[str
         raise EpisodeError(where, field_name, f"expected a sentence, got {sentence!r}")
     if not sentence.strip():
         raise EpisodeError(where, field_name, "empty instruction")
+    if len(sentence) > episode_files.MAX_INSTRUCTION_CHARS:
+        raise EpisodeError(where, field_name, f"{len(sentence)} characters; an instruction may have at most "
+                                              f"{episode_files.MAX_INSTRUCTION_CHARS}")
     words = set(re.findall(r"[a-z]+", sentence.lower()))
     strange = sorted((words & COLOUR_WORDS) - set(blocks))
     if strange:
@@ -165,7 +170,7 @@ def parse_episode(raw: dict | str, where: str = "episode") -> KukaEpisode:
     for name, xy in raw["blocks"].items():
         if name not in COLOURS:
             raise EpisodeError(where, f"blocks.{name}", f"unknown colour; one of {', '.join(COLOURS)}")
-        if not (isinstance(xy, (list, tuple)) and len(xy) == 2 and all(isinstance(v, (int, float)) for v in xy)):
+        if not (isinstance(xy, (list, tuple)) and len(xy) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in xy)):
             raise EpisodeError(where, f"blocks.{name}", f"expected [x, y] in metres, got {xy!r}")
         x, y = float(xy[0]), float(xy[1])
         if not (X_RANGE[0] <= x <= X_RANGE[1] and Y_RANGE[0] <= y <= Y_RANGE[1]):
@@ -189,12 +194,14 @@ def parse_episode(raw: dict | str, where: str = "episode") -> KukaEpisode:
 
 def read_episodes(path: str | Path) -> Iterator[KukaEpisode | EpisodeError]:
     """Every line of an episode file: an episode, or the error that names what is wrong with it."""
-    for n, line in enumerate(Path(path).read_text().splitlines(), 1):
-        if line.strip():
-            try:
-                yield parse_episode(line, f"{path}:{n}")
-            except EpisodeError as err:
-                yield err
+    for n, line, why in episode_files.text_lines(path):
+        if line is None:
+            yield EpisodeError(f"{path}:{n}", "(line)", why)
+            continue
+        try:
+            yield parse_episode(line, f"{path}:{n}")
+        except EpisodeError as err:
+            yield err
 
 
 def read_templates(path: str | Path) -> list[str]:

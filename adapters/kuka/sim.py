@@ -9,6 +9,7 @@ stepped until every cube is at rest.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,7 +50,7 @@ class KukaScene(PybulletClient):
         self.grasp: int | None = None
         self.held: str | None = None
         self.stats = SimStats()
-        self.frames: list[np.ndarray] | None = None  # set to a list to film every ``frame_every`` steps
+        self.film: Callable[[np.ndarray], None] | None = None  # set to film every ``frame_every`` steps
         self.frame_every = 60
 
     # -- scene ---------------------------------------------------------------------------------
@@ -93,8 +94,8 @@ class KukaScene(PybulletClient):
             p.stepSimulation(physicsClientId=self.client)
         self.stats.physics_steps += n
         self.stats.physics_seconds += time.perf_counter() - started
-        if self.frames is not None and self.stats.physics_steps % self.frame_every < n:
-            self.frames.append(self.render())
+        if self.film is not None and self.stats.physics_steps % self.frame_every < n:
+            self.film(self.render())
 
     def settle(self, max_steps: int = 480, tol: float = 1e-3) -> None:
         """Step until every free cube is at rest (or ``max_steps``)."""

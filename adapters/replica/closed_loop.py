@@ -13,14 +13,16 @@ import json
 import time
 from pathlib import Path
 
+from adapters.alfred.data import resolve_root
 from adapters.alfred.episodes import AlfredEpisode
+from adapters.alfred.play import SceneCache, play_episode, result_lines
 from adapters.alfred.scene import SceneMap
+from adapters.alfred.summary import summarize as summarize_nav
 from adapters.alfred.task import AlfredNavTask
-from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
-from adapters.alfred.world import summarize as summarize_nav
 from adapters.film.geometry import FILM_CELLS
 from adapters.replica.pipeline import Pipeline
 from adapters.replica.scene import FilmCamera, ReplicaScene
+from film_pip.episode_files import evaluate_episodes
 from mapping.canvas import pool_max
 
 
@@ -45,14 +47,13 @@ class ReplicaNavTask(AlfredNavTask):
         return self._inputs
 
 
-class ReplicaNavWorld(AlfredNavWorld):
-    """ALFRED navigation where every frame is rendered and mapped (``world.type: replica`` eval)."""
+class ReplicaNavWorld:
+    """ALFRED navigation where every frame is rendered and mapped (``world.type: replica`` eval). It
+    composes ALFRED's scenes and episode play with the replica's renderer and perception pipeline."""
 
     def __init__(self, replica_config, detector, depth_source):
-        super().__init__(AlfredNavWorldConfig(alfred_root=replica_config.alfred_root, observability="partial",
-                                             search=replica_config.search,
-                                             arrival=replica_config.arrival))
-        self.replica_config = replica_config
+        self.config = replica_config
+        self.scene = SceneCache(resolve_root(replica_config.alfred_root))
         self.detector, self.depth_source = detector, depth_source  # built once, shared by every episode
         self.camera = FilmCamera()
         self._replica: tuple[str, ReplicaScene] | None = None  # one live pybullet scene at a time
@@ -69,19 +70,18 @@ class ReplicaNavWorld(AlfredNavWorld):
         scene, replica = self.scene(episode), self.replica(episode)
         cam = self.camera
         pipeline = Pipeline(self.detector, self.depth_source, scene.frame, cam.intrinsics, scene.object_types(), episode.target.type,
-                            cam.height_m, cam.horizon_deg, **self.replica_config.mapping.model_dump())
+                            cam.height_m, cam.horizon_deg, **self.config.mapping.model_dump())
         return ReplicaNavTask(episode, scene, replica, pipeline)
 
-    def play(self, planner, episode: AlfredEpisode, record: list | None = None):
-        task, stats = super().play(planner, episode, record)
-        if isinstance(task, ReplicaNavTask):
-            stats["render_seconds"] = round(task.render_seconds, 4)
-            stats.update({f"{k}_seconds": round(v, 4) for k, v in task.pipeline.seconds.items()})
+    def play(self, planner, episode: AlfredEpisode, record: list | None = None) -> tuple[ReplicaNavTask, dict]:
+        task, stats = play_episode(self.make_task(episode), planner, self.config.search, self.config.arrival, record)
+        stats["render_seconds"] = round(task.render_seconds, 4)
+        stats.update({f"{k}_seconds": round(v, 4) for k, v in task.pipeline.seconds.items()})
         return task, stats
 
-    @staticmethod
-    def summarize(results: Path, metrics: Path) -> dict:
-        return summarize_closed_loop(results, metrics)
+    def evaluate(self, planner, items, *, output, progress: bool = True, log=None) -> dict:
+        return evaluate_episodes(items, output, lambda ep: result_lines(lambda e: self.play(planner, e), ep),
+                                 summarize_closed_loop, progress=progress, log=log)
 
 
 def summarize_closed_loop(results: Path, metrics: Path) -> dict:

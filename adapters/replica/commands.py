@@ -10,7 +10,8 @@ from adapters.replica.record import record
 
 
 @click.command("record")
-@click.option("--split", type=click.Choice(["train", "valid_seen", "valid_unseen"]), required=True)
+@click.option("--split", type=click.Choice(["train", "valid_seen", "valid_unseen"]), required=True,
+              help="ALFRED split the recorded trajectories come from")
 @click.option("--n", "n", type=int, default=10, show_default=True, help="episodes to record")
 @click.option("--out", "out", required=True, help="one episode folder each is written under this folder")
 @click.option("--seed", type=int, default=0, show_default=True, help="which episodes are drawn")

@@ -19,6 +19,7 @@ from adapters.replica.scene import film_geometry
 from film_pip import registry
 from film_pip.config import typed_config
 from mapping import Intrinsics, SemanticMapper, camera_to_world
+from mapping.canvas import CanvasLayers
 
 
 
@@ -73,6 +74,7 @@ class Pipeline:
                                    self.frame.film_o(pose.rotation), 0, size, 0, size], np.float32),
             "goal": goal, "found_goal": int(goal.any()), "wait": False,
             "sem_map_pred": grid.semantic.astype(np.float32),
+            "canvas": CanvasLayers.of_grid(grid, FILM_CELLS),  # mapping's canvas, for grid backends
         }
 
     def ms_per_step(self) -> dict[str, float]:

@@ -16,6 +16,7 @@ Frame k is what the camera saw at ``poses[k]``, before ``actions[k]``; the last 
 from __future__ import annotations
 
 import json
+import zipfile
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,12 +24,14 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from film_pip.shipped import shipped_path
+from film_pip.world import WorldDataError
+
 FORMAT = 1
-CHECKOUT = Path(__file__).resolve().parents[2]
 DEPTH_SCALE = 0.001  # metres per depth unit
 
 
-class RecordingError(ValueError):
+class RecordingError(WorldDataError):
     """A recording that cannot be replayed; the message names the file and the field."""
 
 
@@ -64,26 +67,47 @@ class Recording:
 
     REQUIRED = ("id", "scene", "camera", "instruction", "target", "categories", "instance_labels", "actions",
                 "poses")
+    TYPES = {"id": str, "scene": dict, "camera": dict, "instruction": str, "target": dict, "categories": list,
+             "instance_labels": dict, "actions": list, "poses": list}
 
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
         path = self.folder / "episode.json"
         try:
-            meta = json.loads(path.read_text())
+            meta = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             raise RecordingError(f"{self.folder}: no episode.json (not a recording folder)") from None
+        except UnicodeDecodeError as err:
+            raise RecordingError(f"{path}: not UTF-8 text (byte {err.object[err.start]:#04x} at offset "
+                                 f"{err.start})") from None
         except json.JSONDecodeError as err:
             raise RecordingError(f"{path}: not JSON ({err.msg}, line {err.lineno})") from None
+        if not isinstance(meta, dict):
+            raise RecordingError(f"{path}: expected a JSON object, got {type(meta).__name__}")
         if meta.get("format") != FORMAT:
             raise RecordingError(f"{path}: field 'format' is {meta.get('format')!r}; this film-pip reads {FORMAT}")
         for key in self.REQUIRED:
             if key not in meta:
                 raise RecordingError(f"{path}: field {key!r} is missing")
+        for key, kind in self.TYPES.items():
+            if not isinstance(meta[key], kind):
+                raise RecordingError(f"{path}: field {key!r} must be a {kind.__name__}, got {type(meta[key]).__name__}")
+        if not isinstance(meta["target"].get("type"), str):
+            raise RecordingError(f"{path}: field 'target.type' must name the target's class")
+        if not all(isinstance(p, dict) and all(isinstance(p.get(k), (int, float)) and not isinstance(p.get(k), bool)
+                                               for k in ("x", "z", "rotation")) for p in meta["poses"]):
+            raise RecordingError(f"{path}: field 'poses' must hold one {{x, z, rotation}} per frame")
+        if not all(isinstance(a, str) for a in meta["actions"]) or not all(isinstance(c, str) for c in meta["categories"]):
+            raise RecordingError(f"{path}: fields 'actions' and 'categories' must hold names")
         if len(meta["poses"]) != len(meta["actions"]):
             raise RecordingError(f"{path}: fields 'poses' ({len(meta['poses'])}) and 'actions' "
                                  f"({len(meta['actions'])}) must have one entry per frame")
+        labels = meta["instance_labels"]
+        if not isinstance(labels, dict) or not all(isinstance(v, str) and str(k).isdigit() for k, v in labels.items()):
+            raise RecordingError(f"{path}: field 'instance_labels' must map instance ids to class names, "
+                                 f"got {type(labels).__name__} {str(labels)[:60]}")
         self.meta = meta
-        self.instance_labels = {int(k): v for k, v in meta["instance_labels"].items()}
+        self.instance_labels = {int(k): v for k, v in labels.items()}
 
     @property
     def id(self) -> str:
@@ -115,16 +139,18 @@ class Recording:
         path = self.folder / "true_map.npz"
         if not path.is_file():
             return None
-        with np.load(path) as data:
-            classes = {k.split("/", 1)[1]: data[k] for k in data.files if k.startswith("class/")}
-            return data["obstacle"], classes
+        try:
+            with np.load(path) as data:
+                classes = {k.split("/", 1)[1]: data[k] for k in data.files if k.startswith("class/")}
+                return data["obstacle"], classes
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+            raise RecordingError(f"{path}: unreadable ({type(err).__name__}: {err})") from None
 
 
 def resolve(path: str | Path) -> Path:
-    """A recordings path as given, or, where it does not exist from here, beside the checkout (the
-    configs name the shipped ``tests/data/recordings``)."""
-    p = Path(path)
-    return p if p.is_absolute() or p.exists() else CHECKOUT / p
+    """A recordings path as given, or the shipped copy (``film_pip.shipped``: the configs name the
+    sample ``tests/data/recordings``)."""
+    return shipped_path(path)
 
 
 def find_recordings(root: str | Path) -> list[Path]:

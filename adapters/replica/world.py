@@ -18,6 +18,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, Field, field_validator
 
 from adapters.alfred.episodes import episode_line, read_episodes
+from adapters.alfred.play import first_episodes
 from adapters.film.arrival import ArrivalConfig
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.planner import FILMPlanner
@@ -31,6 +32,7 @@ from adapters.replica.replay import replay
 from film_pip import registry
 from film_pip.config import StrictModel, TypedConfig, typed_config
 from film_pip.episode_files import EpisodeError, evaluate_episodes
+from film_pip.planners import build_planner
 from film_pip.world import World
 
 
@@ -96,8 +98,7 @@ class ReplicaWorld(World):
 
     def example_episodes(self, n: int) -> list:
         """ALFRED navigation episodes, which the closed loop plays live (``evaluate``)."""
-        from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
-        return AlfredNavWorld(AlfredNavWorldConfig(alfred_root=self.config.alfred_root)).example_episodes(n)
+        return first_episodes(n, self.config.alfred_root)
 
     def modules(self) -> tuple[Any, Any]:
         c = self.config
@@ -121,13 +122,17 @@ class ReplicaWorld(World):
                 else FILMPlanner(planner, self.config.search, self.config.arrival))
         mapping = self.config.mapping.model_dump()
         items = list(self.recordings())[:limit]
+        reference = (None if getattr(getattr(slot.backend, "config", None), "type", None) == "fmm"
+                     else FILMPlanner(build_planner({"type": "fmm"}), self.config.search, self.config.arrival))
 
         def play_one(rec: Recording) -> tuple[dict, dict]:
             gif = out / f"{rec.folder.name}.gif" if self.config.gif else None
             try:
-                result = replay(rec, detector, depth, slot, gif, self.config.target_min_pixels, **mapping)
+                result = replay(rec, detector, depth, slot, gif, self.config.target_min_pixels, reference, **mapping)
             except (RecordingError, ValueError) as err:
                 raise EpisodeError(str(err)) from None
+            except (KeyError, TypeError, IndexError) as err:  # a field the checks above let through
+                raise EpisodeError(f"{rec.folder / 'episode.json'}: field {err} is missing or malformed") from None
             if echo is not None:
                 echo(episode_report(result))
             return result, {"id": rec.id, **result["ms_per_step"]}
@@ -150,9 +155,10 @@ def episode_report(r: dict) -> str:
     f = lambda v: "n/a" if v is None else f"{v:.3f}"  # noqa: E731
     ms = ", ".join(f"{k} {v:.1f}" for k, v in r["ms_per_step"].items())
     target = ("recalled" if r["target_recalled"] else "MISSED") if r["target_in_view"] else "never in view"
+    fmm = f" (Fast Marching on the same maps: {r['action_agreement_fmm']:.2f})" if "action_agreement_fmm" in r else ""
     return (f"{r['id']}: {r['frames']} frames | obstacle IoU {f(r.get('obstacle_iou'))} (canvas "
             f"{f(r.get('obstacle_iou_canvas'))}) | semantic mIoU {f(r.get('semantic_miou'))} | target {target} | "
-            f"actions agree {r['action_agreement']:.2f} | ms/step {ms}")
+            f"actions agreeing with the expert's {r['action_agreement']:.2f}{fmm} | ms/step {ms}")
 
 
 def summarize_replay(results: Path, metrics: Path) -> dict:
@@ -174,6 +180,8 @@ def summarize_replay(results: Path, metrics: Path) -> dict:
         "target_in_view": len(seen),
         "target_recall": round(sum(r["target_recalled"] for r in seen) / len(seen), 4) if seen else None,
         "action_agreement": round(sum(r["action_agreement"] * r["frames"] for r in rows) / frames, 4),
+        **({"action_agreement_fmm": round(sum(r["action_agreement_fmm"] * r["frames"] for r in rows) / frames, 4)}
+           if all("action_agreement_fmm" in r for r in rows) else {}),
         "ms_per_step": {k: round(sum(r["ms_per_step"].get(k, 0) * r["frames"] for r in rows) / frames, 2)
                         for k in stages},
     }

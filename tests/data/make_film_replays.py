@@ -4,18 +4,16 @@ subgoals (partial observability) with the film_fmm backend's answers.
     python tests/data/make_film_replays.py
 """
 
-import sys
 from pathlib import Path
 
+from adapters.alfred.data import AlfredDataError, iter_trajectories
+from adapters.alfred.episodes import EpisodeError, build_episodes
+from adapters.alfred.play import episode_info
+from adapters.alfred.world import AlfredNavWorld
+from adapters.film.fmm_backend import FILMFMM
+from adapters.film.recording import save_recording
+
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
-
-from adapters.alfred.data import AlfredDataError, iter_trajectories  # noqa: E402
-from adapters.alfred.episodes import EpisodeError, build_episodes  # noqa: E402
-from adapters.alfred.world import AlfredNavWorld  # noqa: E402
-from adapters.film.fmm_backend import FILMFMM  # noqa: E402
-from adapters.film.recording import save_recording  # noqa: E402
-
 OUT = ROOT / "tests" / "data" / "film_replay"
 
 if __name__ == "__main__":
@@ -26,6 +24,6 @@ if __name__ == "__main__":
         ep.max_steps = 40
         record: list = []
         task, _ = world.play(FILMFMM(), ep, record=record)
-        info = world.episode_info(ep, task.scene.object_types())
+        info = episode_info(ep, task.scene.object_types())
         path = save_recording(OUT / f"subgoal{ep.subgoal}.npz", info, [i for i, _ in record], [a for _, a in record])
         print(path, len(record), "steps", "success" if task.success else "failure", path.stat().st_size, "bytes")
