@@ -45,6 +45,7 @@ class RunStats:
     planning_seconds: float = 0.0
     repairs: int = 0
     fallbacks: int = 0
+    refused_moves: int = 0  # a route's next move into a cell known to be blocked: refused, and replanned
     stopped: bool = False  # the planner gave no move, so the agent stopped short
     first_plan: Plan | None = None
     last_plan: Plan | None = None
@@ -90,6 +91,7 @@ def run_lockstep(tasks: list[GridTask], planner: Planner, cfg: OnTheFlyConfig) -
             task, s = tasks[i], stats[i]
             out_of_shots = cfg.shots is not None and s.replans >= cfg.shots
             blocked = bool(routes[i]) and task.is_known_blocked(step_cell(task.agent, routes[i][0]))
+            s.refused_moves += int(blocked)
             if not routes[i] or blocked:
                 if out_of_shots:
                     s.stopped = True

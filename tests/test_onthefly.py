@@ -66,3 +66,25 @@ def test_pip_warm_start_uses_fewer_denoiser_calls(tiny_model_cfg, onehot_encoder
         assert sum(t.collisions for t in tasks) == 0  # even an untrained model never collides
         calls[warm] = sum(s.denoiser_calls for s in stats) / sum(s.replans for s in stats)
     assert calls[False] == 5 and calls[True] < 3
+
+
+class StraightUp(FMMPlanner):
+    """A planner that ignores the map: every route is 'up' until the edge."""
+
+    def plan_batch(self, requests):
+        plans = super().plan_batch(requests)
+        for plan, req in zip(plans, requests):
+            plan.actions = [0] * 30
+        return plans
+
+
+def test_refused_moves_are_counted_so_zero_collisions_says_what_it_means():
+    from film_pip.planners.oracle import OraclePlanner
+
+    blind = _tasks("mo1g", n=6)
+    stats = run_lockstep(blind, StraightUp(), OnTheFlyConfig(retries=1))
+    assert all(t.collisions == 0 for t in blind), "the loop refuses known obstacles: no collision is counted"
+    assert all(s.refused_moves >= 1 for s in stats), "the refused moves must show"
+    assert not any(t.success for t in blind)
+    oracle = _tasks("mo1g", n=6)
+    assert sum(s.refused_moves for s in run_lockstep(oracle, OraclePlanner(), OnTheFlyConfig())) == 0

@@ -70,6 +70,7 @@ def result_line(task: CompileTask, stats: RunStats) -> dict:
         "trajectory": [list(c) for c in task.trajectory],
         "steps": task.steps,
         "collisions": task.collisions,
+        "refused_moves": stats.refused_moves,
         "replans": stats.replans,
         "denoiser_calls": stats.denoiser_calls,
         "planning_seconds": round(stats.planning_seconds, 6),
@@ -91,6 +92,8 @@ def summarize(results: list[dict], metrics: list[dict]) -> dict:
         "path_recall": 100.0 * rec,
         "path_f1": 100.0 * (2 * prec * rec / (prec + rec) if prec + rec > 0 else 0.0),
         "collisions": int(sum(r["collisions"] for r in results)),
+        # moves the runner refused (into cells known to be blocked): not collisions, but not the planner's merit
+        "refused_moves": int(sum(r.get("refused_moves", 0) for r in results)),
         "psi_repairs": int(sum(m["repairs"] for m in metrics)),
         "psi_fallbacks": int(sum(m["fallbacks"] for m in metrics)),
         "steps_mean": mean(results, "steps"),
