@@ -44,7 +44,7 @@ def test_cli_end_to_end(tmp_path):
     assert "line 3" in res.output  # the broken line is reported, the rest runs
     results = [json.loads(l) for l in out.read_text().splitlines()]
     assert len(results) == 3
-    assert set(results[0]) == {"id", "success", "trajectory", "steps", "collisions", "replans",
+    assert set(results[0]) == {"id", "success", "trajectory", "steps", "collisions", "refused_moves", "replans",
                                "denoiser_calls", "planning_seconds"}
     assert all(r["collisions"] == 0 for r in results)
     summary = json.loads((tmp_path / "res.summary.json").read_text())
