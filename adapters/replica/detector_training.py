@@ -19,7 +19,8 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from adapters.replica.recording import Recording, find_recordings, resolve
+from adapters.replica.recording import Recording, find_recordings
+from film_pip.shipped import shipped_path
 from perception.learned import STUFF, SegNet, save_segnet
 
 WIDTH = 24
@@ -99,7 +100,7 @@ def train_detector(cfg, resume: bool = False, log=print, progress: bool = True) 
     rng = np.random.default_rng(tc.seed)
     out = Path(tc.output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    data_dir = resolve(wc.detector_data.recordings)
+    data_dir = shipped_path(wc.detector_data.recordings)
     try:
         folders = find_recordings(data_dir)
     except ValueError:
@@ -150,7 +151,7 @@ def train_detector(cfg, resume: bool = False, log=print, progress: bool = True) 
     final = save_segnet(model, classes, WIDTH, out / "final",
                         training={"steps": tc.max_steps, "frames": len(rgb), "recordings": len(folders),
                                   "wall_seconds": round(wall, 1)})
-    h_rgb, h_labels, _ = frames_and_labels(find_recordings(resolve(wc.recordings)), classes)
+    h_rgb, h_labels, _ = frames_and_labels(find_recordings(shipped_path(wc.recordings)), classes)
     scores = {"train_wall_seconds": round(wall, 1), "frames": len(rgb),
               "held_out_pixel": pixel_iou(model, h_rgb, h_labels, classes)}
     log_file.write(json.dumps({"final": scores}) + "\n")

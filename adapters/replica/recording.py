@@ -24,7 +24,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from film_pip.shipped import shipped_path
 from film_pip.world import WorldDataError
 
 FORMAT = 1
@@ -146,11 +145,6 @@ class Recording:
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
             raise RecordingError(f"{path}: unreadable ({type(err).__name__}: {err})") from None
 
-
-def resolve(path: str | Path) -> Path:
-    """A recordings path as given, or the shipped copy (``film_pip.shipped``: the configs name the
-    sample ``tests/data/recordings``)."""
-    return shipped_path(path)
 
 
 def find_recordings(root: str | Path) -> list[Path]:

@@ -52,14 +52,13 @@ def explored_box(mapped: np.ndarray, cells: list[tuple[int, int]], margin: int =
     and ``cells`` (the agent's), plus ``margin``."""
     s = mapped.shape[0]
     rows, cols = np.nonzero(mapped)
-    lo_r, hi_r, lo_c, hi_c = [], [], [], []
+    at_r, at_c = [float(c[0]) for c in cells], [float(c[1]) for c in cells]
     if rows.size:
-        (a, b), (c, d) = np.percentile(rows, [1, 99]), np.percentile(cols, [1, 99])
-        lo_r, hi_r, lo_c, hi_c = [a], [b], [c], [d]
-    rows = np.array(lo_r + hi_r + [c[0] for c in cells], float)
-    cols = np.array(lo_c + hi_c + [c[1] for c in cells], float)
-    if rows.size == 0:
+        at_r += list(np.percentile(rows, [1, 99]))
+        at_c += list(np.percentile(cols, [1, 99]))
+    if not at_r:
         return 0, s, 0, s
+    rows, cols = np.array(at_r), np.array(at_c)
     side = int(min(s, max(smallest, rows.max() - rows.min(), cols.max() - cols.min()) + 2 * margin))
     r0 = int(np.clip((rows.min() + rows.max()) // 2 - side // 2, 0, s - side))
     c0 = int(np.clip((cols.min() + cols.max()) // 2 - side // 2, 0, s - side))

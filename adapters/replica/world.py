@@ -27,14 +27,14 @@ from adapters.replica.closed_loop import evaluate_closed_loop
 from adapters.replica.commands import record_command
 from adapters.replica.detector_training import train_detector
 from adapters.replica.pipeline import build_module
-from adapters.replica.recording import Recording, RecordingError, find_recordings, resolve
+from adapters.replica.recording import Recording, RecordingError, find_recordings
 from adapters.replica.replay import replay
 from film_pip import registry
 from film_pip.config import StrictModel, TypedConfig, typed_config
 from film_pip.episode_files import EpisodeError, evaluate_episodes
-from film_pip.planners import build_planner
+from film_pip.planners.fmm import FMMPlanner
+from film_pip.shipped import shipped_path
 from film_pip.world import World
-
 
 
 class MappingConfig(StrictModel):
@@ -106,7 +106,7 @@ class ReplicaWorld(World):
                 build_module("world.depth", registry.depth_sources, c.depth))
 
     def recordings(self) -> Iterable[Recording | RecordingError]:
-        for folder in find_recordings(resolve(self.config.recordings)):
+        for folder in find_recordings(shipped_path(self.config.recordings)):
             try:
                 yield Recording(folder)
             except RecordingError as err:
@@ -122,8 +122,8 @@ class ReplicaWorld(World):
                 else FILMPlanner(planner, self.config.search, self.config.arrival))
         mapping = self.config.mapping.model_dump()
         items = list(self.recordings())[:limit]
-        reference = (None if getattr(getattr(slot.backend, "config", None), "type", None) == "fmm"
-                     else FILMPlanner(build_planner({"type": "fmm"}), self.config.search, self.config.arrival))
+        reference = (None if isinstance(slot.backend, FMMPlanner)
+                     else FILMPlanner(FMMPlanner(), self.config.search, self.config.arrival))
 
         def play_one(rec: Recording) -> tuple[dict, dict]:
             gif = out / f"{rec.folder.name}.gif" if self.config.gif else None
