@@ -71,7 +71,7 @@ def learning_curves() -> list[str]:
         keys = [k for k in evals[-1] if k not in ("step", "wall_seconds")]  # each world logs its own metrics
         out += ["", f"**{log.stem}**", "", "| step | wall (min) | " + " | ".join(METRIC_NAMES.get(k, k) for k in keys) + " |",
                 "|---|---|" + "---|" * len(keys)]
-        out += [f"| {e['step']} | {e['wall_seconds'] / 60:.1f} | " + " | ".join(_fmt(e.get(k), 1) for k in keys) + " |"
+        out += [f"| {e['step']} | {_fmt(e['wall_seconds'] / 60 if 'wall_seconds' in e else None, 1)} | " + " | ".join(_fmt(e.get(k), 1) for k in keys) + " |"
                 for e in evals]
     return out
 
@@ -131,8 +131,10 @@ KUKA_CHOSEN_ON = {
     "PIP w/ SI": "kuka-si-ft3 chosen on multi-mode seeds 500-700, the reported 500 and 600 among them; "
                  "confirmed on seeds 800 and 900, which chose nothing (99.25 % multi rearrange)",
     "PIP w/ CI, paper protocol": "the SI row's checkpoint; nothing chosen on paraphrases",
-    "PIP w/ CI, grammar + MiniLM": "recipe and stages chosen on the dev paraphrases (learning curve, seed 700) "
-                                   "and single-mode probes; never on the CI sentences or seeds 500 / 600",
+    "PIP w/ CI, grammar + MiniLM": "builtin:kuka-language: kuka-si-ft3 behind the phrasing reader; the reader's "
+                                   "design chosen on the templates and dev paraphrases at seeds 10011 / 10700 "
+                                   "(learning curve), the dev choice set at seed 700 run once after; never on "
+                                   "the CI sentences or seeds 500 / 600",
     "PIP w/ SI, grammar + MiniLM": "the grammar row's checkpoint",
     "expert": "no settings",
     "PIP, dev paraphrases (choice set)": "the choice set itself: not a reported figure",

@@ -1,37 +1,44 @@
-# IN PROGRESS, no shipped checkpoint (issue 28): PIP trained from scratch on sentences drawn from the
-# instruction grammar (adapters/kuka/grammar.py) beside the two templates, read through MiniLM's
-# contextual token states, centred and scaled as for the templates (docs/language.md), with a first
-# stage on single-mode episodes (train.stages). Not good enough yet: 27 % satisfied on multi rearrange
-# after the single-mode stage, 17 % at step 3000 of the full mix, where it was stopped
-# (benchmarks/NOTES.md, "Language that generalises", has every run).
+# Kuka with language (issue 28): the SI planner (builtin:kuka-si-ft3, trained on the two templates only)
+# reads any phrasing through a phrasing reader. The reader rewrites MiniLM's contextual token states of
+# what was said into the states MiniLM gives the canonical phrasing of the same constraints ("Stack X
+# cube on top of Y cube." per sentence), which the SI planner reads (film_pip/models/modeling_phrasing.py).
+# It is trained on sentences of the instruction grammar (adapters/kuka/grammar.py, which never says a
+# sentence of an evaluation set) and on the templates; the UNet is not trained again. Trains in about
+# 30 min on 2 CPU cores (5 min encoding the instructions, 24 min the reader), given kuka-si-ft3.
+# Table 3 (RESULTS), CI set, seed 500: 99.67 / 100 / 65.0 / 76.0 % satisfied (single stack, single
+# rearrange, multi stack, multi rearrange); the multi-mode cells are short of the target.
 # Train: film-pip train configs/kuka-language.yaml
+# Evaluate: film-pip eval configs/kuka-language.yaml world.task=T world.mode=M --episodes E.jsonl --output R.jsonl
 base: kuka-stack.yaml
 planner:
-  checkpoint: runs/kuka-language/final
+  # film-pip train configs/kuka-language.yaml writes runs/kuka-language/final
+  checkpoint: builtin:kuka-language
 world:
-  # evaluation plays each episode's own task; this one is the learning curve's, the hardest cell
+  # the learning curve's cell, the hardest one: evaluation plays each episode's own task and mode
   task: rearrange
-  train_tasks: [stack, rearrange, rearrange]
-  train_modes: [single, multi, multi]
-  # the learning curve: the templates and the dev paraphrases (never reported)
+  mode: multi
+  # the templates and the dev paraphrases (never reported)
   eval_instructions: [simple, dev]
 text_encoder:
   type: minilm
-  # three grammar sentences can pass 48 tokens
-  max_length: 96
+  # three grammar sentences can pass 48 tokens; the templates' states are the same at any length
+  max_length: 128
+model:
+  phrasing_reader_layers: 2
+  phrasing_reader_width: 256
+  phrasing_reader_heads: 4
 data:
   episodes: 12000
   seed: 11
-  instruction_grammar: 0.75
+  instruction_grammar: 0.8
 train:
   output_dir: runs/kuka-language
-  max_steps: 6000
-  # single mode first: on the full mix from the start the sentences were not grounded by step 3000
-  # (first moves at chance), on single mode alone 600 steps grounded them (NOTES)
-  stages:
-    - steps: 1500
-      world: {train_modes: [single], train_tasks: [stack, rearrange]}
-      data: {episodes: 6000, seed: 21}
+  init_from: builtin:kuka-si-ft3
+  # the UNet keeps the SI planner's weights: only the phrasing reader trains
+  max_steps: 0
+  phrasing_reader_steps: 4000
+  phrasing_reader_batch_size: 64
+  phrasing_reader_learning_rate: 0.0005
   num_threads: 2
-  eval_every: 750
+  eval_every: 1
   eval_episodes: 24

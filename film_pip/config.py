@@ -95,7 +95,7 @@ class TrainConfig(StrictModel):
     output_dir: str = "runs/pip"
     target: Literal["planner", "world"] = Field(
         "planner", description="'world': the world trains its own learned part (e.g. the replica's detector)")
-    max_steps: int = Field(1500, ge=1)
+    max_steps: int = Field(1500, ge=0, description="the UNet's steps (0: only train.phrasing_reader_steps)")
     batch_size: int = Field(64, ge=1)
     learning_rate: float = Field(1e-3, gt=0)
     warmup_steps: int = Field(100, ge=0)
@@ -115,6 +115,15 @@ class TrainConfig(StrictModel):
         0, ge=0, description="first train the text reader alone this many steps to tell, token by token, the "
         "words whose role the world labelled (Kuka: which colour is the top cube), from its own constraint; "
         "then the planner trains as usual, reader included (needs model.text_reader_layers)")
+    phrasing_reader_steps: int = Field(
+        0, ge=0, description="before the UNet's steps, train the phrasing reader alone this many steps to "
+        "write, for each training instruction, the encoder's states of the world's canonical phrasing of the "
+        "same constraints (needs model.phrasing_reader_layers and a world that gives canonical phrasings)")
+    freeze: list[str] = Field(
+        default_factory=list, description="parts of the model whose weights the UNet's steps leave as they are, "
+        "e.g. [unet] to fit only the phrasing reader to the planner's own loss after train.phrasing_reader_steps")
+    phrasing_reader_batch_size: int = Field(64, ge=1)
+    phrasing_reader_learning_rate: float = Field(5e-4, gt=0)
     regression_warmup_steps: int = Field(
         0, ge=0, description="train the first N steps with the regression objective (the plan from zeros at "
         "the noisiest timestep), then diffusion: the network learns to read the instruction first")
@@ -193,6 +202,12 @@ class PIPModelSection(StrictModel):
     )
     text_reader_width: int = Field(128, ge=8, description="width of the text reader's tokens (the UNet's cross-attention width)")
     text_reader_heads: int = Field(4, ge=1)
+    phrasing_reader_layers: int = Field(
+        0, ge=0, description="a trained reader that rewrites any phrasing's token states into those of the "
+        "world's canonical phrasing of the same constraints, which the UNet was trained on "
+        "(train.phrasing_reader_steps; film_pip/models/modeling_phrasing.py); 0 = none")
+    phrasing_reader_width: int = Field(256, ge=8)
+    phrasing_reader_heads: int = Field(4, ge=1)
 
     @model_validator(mode="after")
     def _regression_predicts_the_plan(self) -> "PIPModelSection":
@@ -213,7 +228,7 @@ class ExperimentConfig(StrictModel):
 
     @model_validator(mode="after")
     def _stages_fit(self) -> "ExperimentConfig":
-        if sum(st.steps for st in self.train.stages) >= self.train.max_steps:
+        if self.train.stages and sum(st.steps for st in self.train.stages) >= self.train.max_steps:
             raise ValueError("train.stages: their steps must leave some of train.max_steps for the final stage")
         for k in range(len(self.train.stages)):
             stage_config(self, k)  # each stage's world and data must validate

@@ -25,6 +25,9 @@ class PlanDataset:
     # per distinct instruction, where the world knows them: [start, end, role] character spans of the
     # words whose role in the plan is known (Kuka: 1 on the top cube's colour word, 0 on the bottom's)
     instruction_roles: list[list[list[float]]] | None = None
+    # per distinct instruction, where the world has one: the same constraints in the world's canonical
+    # phrasing (Kuka: "Stack X cube on top of Y cube." per sentence), for ``train.phrasing_reader_steps``
+    instruction_canonical: list[str | None] | None = None
 
     def __len__(self) -> int:
         return int(self.labels.shape[0])
@@ -40,7 +43,8 @@ class PlanDataset:
                    "path": self.path, "goal": self.goal}, str(path / "arrays.safetensors"))
         (path / "strings.json").write_text(json.dumps(
             {"vocabulary": self.vocabulary, "instructions": self.instructions,
-             "instruction_roles": self.instruction_roles}))
+             "instruction_roles": self.instruction_roles,
+             "instruction_canonical": self.instruction_canonical}))
 
     @classmethod
     def load(cls, path: str | Path) -> "PlanDataset":
@@ -48,7 +52,8 @@ class PlanDataset:
         arrays = load_file(str(path / "arrays.safetensors"))
         strings = json.loads((path / "strings.json").read_text())
         return cls(arrays["labels"], strings["vocabulary"], arrays["instruction_ids"],
-                   strings["instructions"], arrays["path"], arrays["goal"], strings.get("instruction_roles"))
+                   strings["instructions"], arrays["path"], arrays["goal"], strings.get("instruction_roles"),
+                   strings.get("instruction_canonical"))
 
 
 class DatasetBuilder:
@@ -59,14 +64,17 @@ class DatasetBuilder:
         self._vocab = {n: i for i, n in enumerate(self.vocabulary)}
         self._instr: dict[str, int] = {}
         self._roles: dict[str, list] = {}
+        self._canonical: dict[str, str] = {}
         self.rows: list[tuple[np.ndarray, int, np.ndarray, np.ndarray]] = []
 
     def add(self, label_grid: np.ndarray, names: list[str], instruction: str,
-            path: np.ndarray, goal: np.ndarray, roles: list | None = None) -> None:
+            path: np.ndarray, goal: np.ndarray, roles: list | None = None, canonical: str | None = None) -> None:
         remap = np.array([self._intern(n) for n in names], dtype=np.int16)
         iid = self._instr.setdefault(instruction, len(self._instr))
         if roles is not None:
             self._roles.setdefault(instruction, [list(r) for r in roles])
+        if canonical is not None:
+            self._canonical.setdefault(instruction, canonical)
         self.rows.append((remap[label_grid], iid, path.astype(np.uint8), goal.astype(np.float16)))
 
     def _intern(self, name: str) -> int:
@@ -78,5 +86,6 @@ class DatasetBuilder:
     def build(self) -> PlanDataset:
         labels, iids, paths, goals = zip(*self.rows)
         roles = [self._roles.get(t, []) for t in self._instr] if self._roles else None
+        canonical = [self._canonical.get(t) for t in self._instr] if self._canonical else None
         return PlanDataset(np.stack(labels), self.vocabulary, np.asarray(iids, dtype=np.int32),
-                           list(self._instr), np.stack(paths), np.stack(goals), roles)
+                           list(self._instr), np.stack(paths), np.stack(goals), roles, canonical)

@@ -87,7 +87,9 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
     if instruction_dropout > 0:
         dropped = torch.rand(len(texts), generator=generator) < instruction_dropout
         texts = [UNCONDITIONAL if d else t for t, d in zip(texts, dropped.tolist())]
-    tokens, mask = pipe.encode_instructions(texts)
+    reader = pipe.phrasing_reader
+    learning = reader is not None and reader.training and any(q.requires_grad for q in reader.parameters())
+    tokens, mask = pipe.encode_instructions(texts, grad=True) if learning else pipe.encode_instructions(texts)
     spatial, cond = pipe.condition(canvas, tokens.to(device), mask.to(device))
     pred = pipe.unet(pipe.denoise_step_input(spatial, noisy), t, **cond).sample
     kind = sched.config.prediction_type
@@ -243,17 +245,25 @@ def init_weights(pipe: PIPPipeline, spec: str, log: Callable[[str], None] = prin
 
     source = PIPPipeline.from_pretrained(resolve_checkpoint(spec))
     ours, theirs = pipe.components(), source.components()
+    if "phrasing_reader" not in theirs:  # trained here, in front of the source's networks
+        ours.pop("phrasing_reader", None)
     for name in sorted(set(ours) ^ set(theirs)):
         raise ValueError(f"train.init_from={spec!r}: it has {'no ' if name in ours else ''}{name}, "
                          "this model does" + ("" if name in ours else " not"))
     for name, module in ours.items():
         other = theirs[name]
+        if name == "phrasing_reader":  # its output length was measured on the source's canonical phrasing
+            module.set_geometry(other.config.edge_tokens, other.config.tokens_per_sentence)
         try:
             module.load_state_dict({k: v.float() for k, v in other.state_dict().items()})
         except RuntimeError as err:
             first = str(err).strip().splitlines()[1] if "\n" in str(err) else str(err)
             raise ValueError(f"train.init_from={spec!r}: its {name} has another architecture ({first.strip()})") from None
-    log(f"initialised from {spec}")
+    if pipe.model_cfg.token_center and source.token_mean is not None:
+        # refitted on other instructions, the centring moves every token the source network reads: the
+        # Kuka SI planner fell from 100 to 21 % satisfied on its own templates that way (NOTES)
+        pipe.token_mean = source.token_mean.clone()
+    log(f"initialised from {spec}" + (" (its token centring kept)" if source.token_mean is not None else ""))
 
 
 @contextmanager
@@ -304,11 +314,18 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     if tc.init_from:
         init_weights(pipe, tc.init_from, log)
     instructions = list(dict.fromkeys(t for _, ds in schedule for t in ds.instructions))
-    pipe.encode_instructions(instructions)  # every distinct instruction, once
-    if cfg.model.token_center:
-        pipe.fit_token_mean(instructions)
-    modules = pipe.trainable_modules()
-    params = [p for m in modules for p in m.parameters()]
+    pipe.embed_instructions(instructions)  # every distinct instruction, once
+    if cfg.model.token_center and pipe.token_mean is None:
+        # behind a phrasing reader the UNet reads the canonical phrasings, so they are what is centred
+        read = [c for c in dataset.instruction_canonical or [] if c] if pipe.phrasing_reader else []
+        pipe.fit_token_mean(read or instructions)
+    frozen = set(tc.freeze)
+    if frozen - set(pipe.components()):
+        raise ValueError(f"train.freeze: {sorted(frozen - set(pipe.components()))} is not a part of this model "
+                         f"(its parts: {', '.join(pipe.components())})")
+    for name, module in pipe.components().items():
+        module.requires_grad_(name not in frozen)
+    params = [p for name, m in pipe.components().items() if name not in frozen for p in m.parameters()]
     optimizer = torch.optim.AdamW(params, lr=tc.learning_rate, weight_decay=tc.weight_decay)
     lr_scheduler = get_cosine_schedule_with_warmup(optimizer, tc.warmup_steps, tc.max_steps)
     ema = EMAModel(params, decay=tc.ema_decay)
@@ -352,6 +369,24 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         with open(out / "log.jsonl", "a") as f:
             f.write(json.dumps({"reader_pretrain": result}) + "\n")
 
+    reader_seconds = None
+    if tc.phrasing_reader_steps and start == 0:  # a resumed run has the trained reader in its checkpoint
+        from film_pip.phrasing_distillation import distill_phrasing_reader
+
+        result = distill_phrasing_reader(pipe, dataset, tc.phrasing_reader_steps, tc.phrasing_reader_batch_size,
+                                         tc.phrasing_reader_learning_rate, tc.seed, log, progress)
+        reader_seconds = result["wall_seconds"]
+        ema = EMAModel(params, decay=tc.ema_decay)
+        ema.to(device)
+        with open(out / "log.jsonl", "a") as f:
+            f.write(json.dumps({"phrasing_reader": result}) + "\n")
+            if tc.eval_every:
+                log(f"phrasing reader trained: evaluating on {tc.eval_episodes} held-out episodes")
+                metrics = _eval_ema(pipe, ema, params, world, cfg)
+                f.write(json.dumps({"eval": {"step": 0, "after": "phrasing_reader", "wall_seconds": reader_seconds,
+                                             **metrics}}) + "\n")
+                log("phrasing reader: " + ", ".join(f"{k} {v}" for k, v in metrics.items()))
+
     log_file = open(out / "log.jsonl", "a")
     started = time.perf_counter() - wall_before
     bar = tqdm(range(start, tc.max_steps), initial=start, total=tc.max_steps, desc="train",
@@ -393,10 +428,13 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     for name, module in pipe.components().items():
         setattr(pipe, name, accelerator.unwrap_model(module))
     ema.copy_to(params)
+    pipe.forget_rewrites()
     pipe.to("cpu")
     pipe.meta["training"] = {"steps": tc.max_steps, "wall_seconds": round(time.perf_counter() - started, 1),
                              "device": str(device), "seed": tc.seed, "states": sum(len(ds) for _, ds in schedule),
                              "stages": [st.steps for st in tc.stages],
+                             "phrasing_reader_steps": tc.phrasing_reader_steps,
+                             "phrasing_reader_wall_seconds": reader_seconds,
                              "init_from": tc.init_from}
     final = out / "final"
     pipe.save_pretrained(final, fp16=True)
@@ -410,6 +448,7 @@ def _eval_ema(pipe: PIPPipeline, ema: EMAModel, params, world: Any, cfg: Experim
 
     ema.store(params)
     ema.copy_to(params)
+    pipe.forget_rewrites()  # the phrasing reader's rewrites were made with other weights
     try:
         for m in pipe.trainable_modules():
             m.eval()
@@ -418,3 +457,4 @@ def _eval_ema(pipe: PIPPipeline, ema: EMAModel, params, world: Any, cfg: Experim
                                 otf=cfg.onthefly)
     finally:
         ema.restore(params)
+        pipe.forget_rewrites()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 
 from adapters.kuka.episodes import COLOURS
+from adapters.kuka.phrasings import simple_instruction
 
 
 def onehot_token(top: str, bottom: str) -> str:
@@ -16,10 +17,14 @@ ONEHOT_VOCABULARY = ["free"] + [f"{c} cube" for c in COLOURS] + [
     onehot_token(t, b) for t in COLOURS for b in COLOURS if t != b]
 
 
+INNER_BREAK = re.compile(r"[.!?]+\s+(?=\S)")
+
+
 def finished(sentence: str) -> str:
     """The sentence with a full stop where it ends without . ! or ?: joined, "red on blue" and "green on
-    red" stay two sentences."""
-    sentence = sentence.strip()
+    red" stay two sentences. One constraint is one sentence, so a break inside it ("Take red. Put it on
+    blue.") becomes a comma: the planner counts the constraints by the sentences it reads."""
+    sentence = INNER_BREAK.sub(", ", sentence.strip())
     return sentence if sentence[-1:] in ".!?" else sentence + "."
 
 
@@ -28,6 +33,12 @@ def planner_text(sentences: list[str], constraints: list[tuple[str, str]], kind:
     if kind == "onehot":
         return " ".join(onehot_token(t, b) for t, b in constraints)
     return " ".join(finished(s) for s in sentences)
+
+
+def canonical_text(constraints: list[tuple[str, str]]) -> str:
+    """The constraints in the phrasing the SI planner was trained on, one sentence each in their order:
+    what ``model.phrasing_reader_layers`` learns to write for any phrasing of them."""
+    return planner_text([simple_instruction(t, b, 0) for t, b in constraints], constraints, "language")
 
 
 def role_spans(sentences: list[str], constraints: list[tuple[str, str]]) -> list[tuple[int, int, int]]:

@@ -20,7 +20,7 @@ from adapters.kuka.canvas import SIZE, cell_of, footprint, label_canvas
 from adapters.kuka.episodes import CUBE, generate_episode
 from adapters.kuka.expert import TABLE, is_clear, next_move, table_spot
 from adapters.kuka.grammar import grammar_instruction
-from adapters.kuka.instructions import planner_text, role_spans
+from adapters.kuka.instructions import canonical_text, planner_text, role_spans
 from adapters.kuka.metric import satisfied
 from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import canonical_path
@@ -122,7 +122,8 @@ def _add_state(builder: DatasetBuilder, blocks: dict, sentences: list, visible: 
     labels, names = label_canvas(blocks)
     path, goal = expert_paint(blocks, top, bottom)
     roles = role_spans(sentences, visible) if text_kind == "language" else None
-    builder.add(labels, names, planner_text(sentences, visible, text_kind), path, goal, roles)
+    canonical = canonical_text(visible) if text_kind == "language" else None
+    builder.add(labels, names, planner_text(sentences, visible, text_kind), path, goal, roles, canonical)
 
 
 def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:

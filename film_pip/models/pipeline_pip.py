@@ -9,6 +9,7 @@ frozen label-embedding table) and saves them diffusers-natively::
       map_encoder/               only for the 'PIP - o' ablation
       canvas_projection/         only where model.canvas_channels projects the label table
       instruction_reader/        only where model.text_reader_layers reads the tokens first
+      phrasing_reader/           only where model.phrasing_reader_layers rewrites any phrasing first
       planner_config.json        text encoder, canvas vocabulary, world, model section
 
 The label table is not saved: it is rebuilt from the text encoder and the vocabulary, so an
@@ -29,6 +30,7 @@ from diffusers import (DDIMScheduler, DPMSolverMultistepScheduler, UNet2DConditi
                        UniPCMultistepScheduler)
 
 from film_pip.config import PIPModelSection
+from film_pip.models.modeling_phrasing import PhrasingReader
 from film_pip.models.modeling_pip import (CanvasProjection, InstructionReader, MapVectorEncoder, build_unet,
                                           canvas_channels, plan_channels, reader_token_dim)
 from film_pip.text_encoders import TextEncoder, build_text_encoder
@@ -37,7 +39,7 @@ from film_pip.types import SPECIAL_LABELS
 SCHEDULERS = {"ddim": DDIMScheduler, "dpm": DPMSolverMultistepScheduler, "unipc": UniPCMultistepScheduler}
 PLANNER_CONFIG = "planner_config.json"
 OPTIONAL_COMPONENTS = {"map_encoder": MapVectorEncoder, "canvas_projection": CanvasProjection,
-                       "instruction_reader": InstructionReader}
+                       "instruction_reader": InstructionReader, "phrasing_reader": PhrasingReader}
 
 
 UNCONDITIONAL = ""  # the instruction of classifier-free guidance's unconditional plan
@@ -66,9 +68,11 @@ class PIPPipeline:
                  vocabulary: list[str], model_cfg: PIPModelSection, meta: dict[str, Any] | None = None,
                  map_encoder: MapVectorEncoder | None = None, canvas_scale: float | None = None,
                  canvas_projection: CanvasProjection | None = None, token_mean: list[float] | None = None,
-                 label_mean: list[float] | None = None, instruction_reader: InstructionReader | None = None):
+                 label_mean: list[float] | None = None, instruction_reader: InstructionReader | None = None,
+                 phrasing_reader: PhrasingReader | None = None):
         self.unet = unet
         self.instruction_reader = instruction_reader
+        self.phrasing_reader = phrasing_reader
         self.token_mean = None if token_mean is None else torch.tensor(token_mean, dtype=torch.float32)
         self.canvas_projection = canvas_projection
         self.scheduler = scheduler
@@ -89,6 +93,7 @@ class PIPPipeline:
         self.canvas_scale = float(canvas_scale)
         self._instructions: dict[str, torch.Tensor] = {}
         self._pieces: dict[str, torch.Tensor] = {}  # what the text encoder was run on: texts or sentences
+        self._rewritten: dict[str, torch.Tensor] = {}  # the phrasing reader's output per text
         self.plan_channels = plan_channels(model_cfg)
 
     # -- construction ------------------------------------------------------------------------
@@ -109,9 +114,13 @@ class PIPPipeline:
         if model_cfg.text_reader_layers:
             reader = InstructionReader(text_encoder.token_dim, model_cfg.text_reader_width,
                                        model_cfg.text_reader_layers, model_cfg.text_reader_heads)
+        phrasing = None
+        if model_cfg.phrasing_reader_layers:
+            phrasing = PhrasingReader(text_encoder.token_dim, model_cfg.phrasing_reader_width,
+                                      model_cfg.phrasing_reader_layers, model_cfg.phrasing_reader_heads)
         meta = {"size": list(size), **(meta or {})}
         return cls(unet, make_scheduler(model_cfg), text_encoder, vocab, model_cfg, meta, map_encoder,
-                   canvas_projection=projection, instruction_reader=reader)
+                   canvas_projection=projection, instruction_reader=reader, phrasing_reader=phrasing)
 
     @property
     def device(self) -> torch.device:
@@ -151,9 +160,9 @@ class PIPPipeline:
             table = self.canvas_projection(table.to(self.canvas_projection.dtype))
         return table[label_ids].permute(0, 3, 1, 2).contiguous()
 
-    def encode_instructions(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B, L, D) token embeddings and (B, L) mask; each distinct text (with ``model.sentence_tokens``,
-        each distinct sentence) is encoded once."""
+    def embed_instructions(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, L, D) the text encoder's token states of the texts as written, and (B, L) mask; each distinct
+        text (with ``model.sentence_tokens``, each distinct sentence) is encoded once."""
         split = self.model_cfg.sentence_tokens
         pieces = {t: split_sentences(t) if split else [t] for t in dict.fromkeys(texts) if t not in self._instructions}
         missing = [p for p in dict.fromkeys(p for ps in pieces.values() for p in ps) if p not in self._pieces]
@@ -164,19 +173,73 @@ class PIPPipeline:
                 self._pieces[t] = e[m].to(torch.float16)
         for t, ps in pieces.items():
             self._instructions[t] = self._pieces[ps[0]] if len(ps) == 1 else torch.cat([self._pieces[p] for p in ps])
-        length = max(self._instructions[t].shape[0] for t in texts)
-        out = torch.zeros(len(texts), length, self.text_encoder.token_dim)
-        mask = torch.zeros(len(texts), length, dtype=torch.bool)
-        for i, t in enumerate(texts):
-            e = self._instructions[t]
+        return self._padded([self._instructions[t] for t in texts])
+
+    def _padded(self, states: list[torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        length = max(e.shape[0] for e in states)
+        out = torch.zeros(len(states), length, self.text_encoder.token_dim)
+        mask = torch.zeros(len(states), length, dtype=torch.bool)
+        for i, e in enumerate(states):
             out[i, : e.shape[0]] = e.float()
             mask[i, : e.shape[0]] = True
         return out, mask
 
+    def sentence_ids(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, L) the 1-based sentence of each of ``embed_instructions``' tokens (0 for special tokens) and
+        (B,) the number of sentences of each text."""
+        offsets = self.text_encoder.token_offsets(texts)
+        length = max(len(o) for o in offsets)
+        ids = torch.zeros(len(texts), length, dtype=torch.long)
+        counts = []
+        for i, (text, tokens) in enumerate(zip(texts, offsets)):
+            starts, at = [], 0
+            for sentence in split_sentences(text):
+                at = text.index(sentence, at)
+                starts.append(at)
+                at += len(sentence)
+            counts.append(len(starts))
+            for j, (a, b) in enumerate(tokens):
+                if b > a:
+                    ids[i, j] = sum(1 for s in starts if s <= a)
+        return ids, torch.tensor(counts)
+
+    @torch.no_grad()
+    def rewrite_phrasings(self, texts: list[str]) -> list[torch.Tensor]:
+        """The phrasing reader's (L_out, D) states for each text, cached per distinct text."""
+        missing = [t for t in dict.fromkeys(texts) if t not in self._rewritten]
+        reader = self.phrasing_reader
+        for start in range(0, len(missing), 256):
+            chunk = missing[start: start + 256]
+            tokens, mask = self.embed_instructions(chunk)
+            ids, counts = self.sentence_ids(chunk)
+            out, out_mask = reader(tokens.to(reader.device, reader.dtype), ids[:, : tokens.shape[1]].to(reader.device),
+                                   mask.to(reader.device), counts.to(reader.device))
+            for t, e, m in zip(chunk, out, out_mask):
+                self._rewritten[t] = e[m].to("cpu", torch.float16)
+        return [self._rewritten[t] for t in texts]
+
+    def forget_rewrites(self) -> None:
+        """Drop the cached rewrites (after the phrasing reader's weights change)."""
+        self._rewritten.clear()
+
+    def encode_instructions(self, texts: list[str], grad: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, L, D) the token states the planner reads and (B, L) mask: the encoder's states of the texts, or
+        with a phrasing reader, its rewrite of them into the world's canonical phrasing (``grad``: computed
+        anew, with gradients to the reader, instead of from the cache)."""
+        if self.phrasing_reader is None:
+            return self.embed_instructions(texts)
+        if grad:
+            tokens, mask = self.embed_instructions(texts)
+            ids, counts = self.sentence_ids(texts)
+            reader = self.phrasing_reader
+            return reader(tokens.to(reader.device, reader.dtype), ids[:, : tokens.shape[1]].to(reader.device),
+                          mask.to(reader.device), counts.to(reader.device))
+        return self._padded(self.rewrite_phrasings(texts))
+
     def fit_token_mean(self, instructions: list[str]) -> None:
         """``model.token_center``: the mean token over the distinct training instructions."""
         distinct = list(dict.fromkeys(instructions))
-        self.encode_instructions(distinct)  # fills the per-text cache of unpadded tokens
+        self.embed_instructions(distinct)  # fills the per-text cache of unpadded tokens
         self.token_mean = torch.cat([self._instructions[t] for t in distinct]).float().mean(0)
 
     def read_instructions(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:

@@ -1,0 +1,141 @@
+"""The phrasing reader: any phrasing rewritten into the token states of the world's canonical phrasing."""
+
+import json
+
+import pytest
+import torch
+
+from adapters.kuka.instructions import canonical_text, planner_text
+
+
+def _pipe(minilm_encoder, tiny_model_cfg, **model):
+    from film_pip.models.pipeline_pip import PIPPipeline
+
+    cfg = tiny_model_cfg.model_copy(update={"phrasing_reader_layers": 1, "phrasing_reader_width": 32, **model})
+    return PIPPipeline.create(cfg, minilm_encoder, ["red cube", "blue cube"], (8, 8))
+
+
+def test_sentence_ids_follow_the_sentences(minilm_encoder, tiny_model_cfg):
+    pipe = _pipe(minilm_encoder, tiny_model_cfg)
+    text = "Put red on blue. Is green under yellow? Fine!"
+    ids, counts = pipe.sentence_ids([text])
+    words = minilm_encoder.tokenizer.convert_ids_to_tokens(minilm_encoder.tokenizer(text)["input_ids"])
+    by_word = dict(zip(words, ids[0].tolist()))
+    assert counts.tolist() == [3]
+    assert (by_word["[CLS]"], by_word["red"], by_word["green"], by_word["?"], by_word["fine"], by_word["[SEP]"]) == (
+        0, 1, 2, 2, 3, 0)
+
+
+def test_untrained_reader_refuses_and_trained_geometry_sets_the_length(minilm_encoder, tiny_model_cfg):
+    pipe = _pipe(minilm_encoder, tiny_model_cfg)
+    with pytest.raises(ValueError, match="not been trained"):
+        pipe.encode_instructions(["Put red on blue."])
+    pipe.phrasing_reader.set_geometry(2, 9)
+    tokens, mask = pipe.encode_instructions(["Put red on blue.", "Put red on blue. Then green onto yellow."])
+    assert tokens.shape == (2, 20, minilm_encoder.token_dim) and mask.sum(1).tolist() == [11, 20]
+    assert torch.all(tokens[0, 11:] == 0)
+    with pytest.raises(ValueError, match="do not fit"):
+        pipe.phrasing_reader.set_geometry(2, 40)
+
+
+def test_canonical_phrasings_of_unequal_sentences_are_refused(minilm_encoder, tiny_model_cfg):
+    from film_pip.data import PlanDataset
+    from film_pip.phrasing_distillation import distill_phrasing_reader
+
+    pipe = _pipe(minilm_encoder, tiny_model_cfg)
+    ds = PlanDataset(labels=None, vocabulary=[], instruction_ids=None, path=None, goal=None,
+                     instructions=["red on blue.", "green on red.", "a. b."],
+                     instruction_canonical=["Stack red cube on top of blue cube.", "Stack green on red.",
+                                            "Stack red cube on top of blue cube. Stack red cube on top of blue cube."])
+    with pytest.raises(ValueError, match="must all have the same length"):
+        distill_phrasing_reader(pipe, ds, 1, 2, 1e-3, 0, log=lambda _: None, progress=False)
+    ds.instruction_canonical = None
+    with pytest.raises(ValueError, match="no canonical phrasing"):
+        distill_phrasing_reader(pipe, ds, 1, 2, 1e-3, 0, log=lambda _: None, progress=False)
+
+
+def test_kuka_states_carry_the_canonical_phrasing_of_their_visible_constraints():
+    from adapters.kuka.world import KukaWorld
+    from film_pip.config import DataConfig
+
+    world = KukaWorld()
+    data = world.training_set(DataConfig(episodes=6, seed=2, instruction_grammar=1.0), log=lambda _: None)
+    assert len(data.instruction_canonical) == len(data.instructions)
+    for text, canon in zip(data.instructions, data.instruction_canonical):
+        assert canon.count("Stack ") == text.count(". ") + text.count("? ") + text.count("! ") + 1
+        assert canon.startswith("Stack ") and text != canon
+    assert canonical_text([("red", "blue"), ("green", "yellow")]) == planner_text(
+        ["Stack red cube on top of blue cube.", "Stack green cube on top of yellow cube."], [], "language")
+
+
+def test_tiny_reader_distils_the_grammar_and_reloads(tmp_path):
+    """A tiny planner with a one-layer phrasing reader, trained on grammar sentences: the held-out rewrites
+    come nearer their own canonical phrasing than chance, and the checkpoint reloads to the same tokens."""
+    from film_pip.config import load_config
+    from film_pip.models.pipeline_pip import PIPPipeline
+    from film_pip.training import train
+    from tests.conftest import TINY_MODEL
+
+    cfg = load_config(raw={
+        "world": {"type": "kuka", "mode": "single", "train_modes": ["single"], "eval_instructions": ["dev"]},
+        "planner": {"type": "pip"}, "text_encoder": {"type": "minilm"},
+        "model": {**TINY_MODEL, "phrasing_reader_layers": 1, "phrasing_reader_width": 64, "token_center": True},
+        "data": {"episodes": 200, "seed": 3, "instruction_grammar": 1.0},
+        "train": {"output_dir": str(tmp_path / "run"), "max_steps": 1, "batch_size": 2, "warmup_steps": 1,
+                  "eval_every": 1, "eval_episodes": 1, "phrasing_reader_steps": 300,
+                  "phrasing_reader_learning_rate": 2e-3}})
+    final = train(cfg, progress=False, log=lambda _: None)
+    lines = [json.loads(line) for line in (tmp_path / "run" / "log.jsonl").read_text().splitlines()]
+    result = next(line["phrasing_reader"] for line in lines if "phrasing_reader" in line)
+    assert (result["edge_tokens"], result["tokens_per_sentence"]) == (2, 9)
+    first, last = result["curve"][0], result["curve"][-1]
+    assert last["held_out_instructions"] >= 5
+    # 12 canonical sentences (ordered colour pairs): chance is 8 %
+    assert last["nearest_right_pct"] > 30 and last["relative_error"] < first["relative_error"]
+    assert any(line.get("eval", {}).get("after") == "phrasing_reader" for line in lines)
+    pipe = PIPPipeline.from_pretrained(final)
+    assert pipe.meta["training"]["phrasing_reader_steps"] == 300
+    texts = ["Put the red cube under the blue cube.", "Put the blue cube under the red cube."]
+    a, ma = pipe.encode_instructions(texts)
+    b, _ = PIPPipeline.from_pretrained(final).encode_instructions(texts)
+    assert torch.equal(a, b) and ma.sum(1).tolist() == [11, 11]
+    assert (a[0] - a[1]).abs().mean() > 0.01  # swapped roles, other tokens
+
+
+def test_a_break_inside_one_constraint_sentence_stays_one_sentence():
+    from adapters.kuka.instructions import finished
+
+    assert finished("Take the red cube. Then put it on blue") == "Take the red cube, Then put it on blue."
+    assert planner_text(["Take red!  Put it on blue.", "green on yellow"], [], "language") == (
+        "Take red, Put it on blue. green on yellow.")
+
+
+def test_shipped_language_planner_moves_the_cube_its_words_put_on_top():
+    """The same words in the other order: "blue under red" puts red on blue, "red under blue" blue on red.
+    The shipped planner's conditioning differs, and so do the cube it picks and the one it paints as goal."""
+    from adapters.kuka.canvas import support_at
+    from adapters.kuka.episodes import KukaEpisode, generate_episode
+    from adapters.kuka.psi import read_plan
+    from adapters.kuka.task import KukaTask
+    from adapters.kuka.world import KukaWorld
+    from film_pip.config import load_config
+    from film_pip.planners import build_planner
+
+    cfg = load_config("configs/kuka-language.yaml", ["planner.checkpoint=builtin:kuka-language"])
+    world, planner = KukaWorld(cfg.world), build_planner(cfg.planner)
+    blocks = generate_episode("rearrange", "multi", 3, 31).blocks
+    said = {(("red", "blue"), ("green", "yellow")): ["Put the blue cube under the red cube.",
+                                                    "Could you get yellow beneath green?"],
+            (("blue", "red"), ("yellow", "green")): ["Put the red cube under the blue cube.",
+                                                    "Could you get green beneath yellow?"]}
+    moves, tokens = [], []
+    for constraints, sentences in said.items():
+        task = KukaTask(KukaEpisode("swap", "rearrange", "single", blocks, list(constraints), sentences), world.scene,
+                        cfg.world.expert_order)
+        request = world.request(task)
+        tokens.append(planner.pipeline.encode_instructions([request.instruction])[0])
+        plan = planner.plan_batch([request])[0]
+        top, place = read_plan(plan.path_map, plan.goal_map, task.blocks())
+        moves.append((top, support_at(task.blocks(), top, place)))
+    assert (tokens[0] - tokens[1]).abs().mean() > 0.01
+    assert moves == [("red", "blue"), ("blue", "red")]
