@@ -207,13 +207,9 @@ class PIPPipeline:
     def rewrite_phrasings(self, texts: list[str]) -> list[torch.Tensor]:
         """The phrasing reader's (L_out, D) states for each text, cached per distinct text."""
         missing = [t for t in dict.fromkeys(texts) if t not in self._rewritten]
-        reader = self.phrasing_reader
         for start in range(0, len(missing), 256):
             chunk = missing[start: start + 256]
-            tokens, mask = self.embed_instructions(chunk)
-            ids, counts = self.sentence_ids(chunk)
-            out, out_mask = reader(tokens.to(reader.device, reader.dtype), ids[:, : tokens.shape[1]].to(reader.device),
-                                   mask.to(reader.device), counts.to(reader.device))
+            out, out_mask = self._read_phrasings(chunk)
             for t, e, m in zip(chunk, out, out_mask):
                 self._rewritten[t] = e[m].to("cpu", torch.float16)
         return [self._rewritten[t] for t in texts]
@@ -229,12 +225,16 @@ class PIPPipeline:
         if self.phrasing_reader is None:
             return self.embed_instructions(texts)
         if grad:
-            tokens, mask = self.embed_instructions(texts)
-            ids, counts = self.sentence_ids(texts)
-            reader = self.phrasing_reader
-            return reader(tokens.to(reader.device, reader.dtype), ids[:, : tokens.shape[1]].to(reader.device),
-                          mask.to(reader.device), counts.to(reader.device))
+            return self._read_phrasings(texts)
         return self._padded(self.rewrite_phrasings(texts))
+
+    def _read_phrasings(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        """The phrasing reader run on the texts' encoder states: (B, L_out, D) and (B, L_out) mask."""
+        tokens, mask = self.embed_instructions(texts)
+        ids, counts = self.sentence_ids(texts)
+        reader = self.phrasing_reader
+        return reader(tokens.to(reader.device, reader.dtype), ids[:, : tokens.shape[1]].to(reader.device),
+                      mask.to(reader.device), counts.to(reader.device))
 
     def fit_token_mean(self, instructions: list[str]) -> None:
         """``model.token_center``: the mean token over the distinct training instructions."""
