@@ -131,10 +131,13 @@ KUKA_CHOSEN_ON = {
     "PIP w/ SI": "kuka-si-ft3 chosen on multi-mode seeds 500-700, the reported 500 and 600 among them; "
                  "confirmed on seeds 800 and 900, which chose nothing (99.25 % multi rearrange)",
     "PIP w/ CI, paper protocol": "the SI row's checkpoint; nothing chosen on paraphrases",
-    "PIP w/ CI, grammar + MiniLM": "builtin:kuka-language: kuka-si-ft3 behind the phrasing reader; the reader's "
-                                   "design chosen on the templates and dev paraphrases at seeds 10011 / 10700 "
-                                   "(learning curve), the dev choice set at seed 700 run once after; never on "
-                                   "the CI sentences or seeds 500 / 600",
+    "PIP w/ CI, grammar + MiniLM": "builtin:kuka-language: kuka-si-ft3 behind the phrasing reader, which writes "
+                                   "the canonical phrasing; the reader's design chosen on the templates and dev "
+                                   "paraphrases at seeds 10011 / 10700 (learning curve) and on fresh multi-stack "
+                                   "templates at seed 4242; the switch to written word pieces followed a "
+                                   "diagnosis that also read which seed-500 episodes the earlier reader failed "
+                                   "(no setting tuned on them); the dev choice set at seed 700 run once after; "
+                                   "never on the CI sentences",
     "PIP w/ SI, grammar + MiniLM": "the grammar row's checkpoint",
     "expert": "no settings",
     "PIP, dev paraphrases (choice set)": "the choice set itself: not a reported figure",
@@ -268,15 +271,58 @@ def training_times() -> list[str]:
     for cfg in sorted((ROOT / "film_pip" / "checkpoints").glob("*/planner_config.json")):
         t = json.loads(cfg.read_text()).get("training", {})
         size = _megabytes(cfg.parent)
+        steps = t.get("steps")
+        if t.get("phrasing_reader_steps"):  # the reader's own steps come first (train.phrasing_reader_steps)
+            steps = f"{steps} (+ {t['phrasing_reader_steps']} phrasing reader)"
+        wall = t.get("wall_seconds", 0) + t.get("phrasing_reader_wall_seconds", 0)
         out.append(f"| {cfg.parent.name} | `film-pip train configs/{TRAIN_CONFIG.get(cfg.parent.name, cfg.parent.name)}.yaml` | "
-                   f"{t.get('init_from') or 'scratch'} | {t.get('steps')} | "
-                   f"{t.get('states')} | {t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")
+                   f"{t.get('init_from') or 'scratch'} | {steps} | "
+                   f"{t.get('states')} | {wall / 60:.1f} | {size:.1f} MB |")
     for cfg in sorted((ROOT / "perception" / "checkpoints").glob("*/config.json")):  # learned detectors
         t = json.loads(cfg.read_text()).get("training", {})
         size = _megabytes(cfg.parent)
         out.append(f"| {cfg.parent.name} (detector) | `film-pip train configs/detector-learned.yaml` | scratch | "
                    f"{t.get('steps')} | {t.get('frames')} frames of {t.get('recordings')} recordings | "
                    f"{t.get('wall_seconds', 0) / 60:.1f} | {size:.1f} MB |")
+    return out + [""]
+
+
+def fuzz_table() -> list[str]:
+    fz = _load("fuzz-inputs")
+    if not fz:
+        return []
+    out = [f"## Fuzzed inputs ({fz['inputs']:,} generated)", "",
+           f"Command: `{fz['command']}` · machine: {fz['machine']} · {fz['date']} · {fz['wall_seconds']:.0f} s", "",
+           "Random mutations of valid inputs (`tests/test_fuzz_inputs.py`, which CI runs at 2,400): each bad "
+           "line must be one error naming its line, each good line read, each bad config or recording one "
+           "error line; no traceback.", "",
+           "| property | generated inputs | failing |", "|---|---|---|"]
+    out += [f"| {name} | {r['passing'] + r['failing']:,} | {r['failing']} |" for name, r in fz["properties"].items()]
+    out += ["", f"Tracebacks: {fz['tracebacks']} · pytest exit code {fz['pytest_exit_code']}.", ""]
+    return out
+
+
+def kill_table() -> list[str]:
+    kr = _load("kill-resume")
+    if not kr:
+        return []
+    out = ["## kill -9 and rerun", "",
+           f"Command: `{kr['command']}` · machine: {kr['machine']} · {kr['date']}", "",
+           "Each job ran once cleanly, then into a fresh folder killed (SIGKILL) at random moments and rerun "
+           "(`--resume` for training) until it finished; the files are compared with the clean run's, timing "
+           "fields aside.", "",
+           "| job | kills | lines / expected | lost | duplicated | corrupted | differ from clean | other |",
+           "|---|---|---|---|---|---|---|---|"]
+    for job, r in kr["jobs"].items():
+        if job == "train":
+            out.append(f"| train | {r['kills']} | {r['log_steps']} / {r['expected_steps']} log steps | "
+                       f"{r['lost_steps']} | {r['duplicated_steps']} | – | – | final weights identical: "
+                       f"{r['final_weights_identical']} |")
+            continue
+        res = r["results"]
+        other = f"summary equal: {r['summary_equal']}" if "summary_equal" in r else ""
+        out.append(f"| {job} | {r['kills']} | {res['lines']} / {res['expected']} | {res['lost']} | "
+                   f"{res['duplicated']} | {res['corrupted']} | {res['different']} | {other} |")
     return out + [""]
 
 
@@ -327,6 +373,8 @@ def main() -> None:
     lines += alfred_table()
     lines += kuka_table()
     lines += replica_tables()
+    lines += fuzz_table()
+    lines += kill_table()
     lines += training_times()
     curves = learning_curves()
     if curves:

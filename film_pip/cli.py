@@ -11,14 +11,17 @@ import click
 
 from film_pip import registry
 from film_pip.config import ConfigError, ExperimentConfig, load_config
+from film_pip.episode_files import set_limits
 from film_pip.world import CapabilityError, WorldDataError
 
 
 def _load(config: str, overrides: tuple[str, ...]) -> ExperimentConfig:
     try:
-        return load_config(config, list(overrides))
+        cfg = load_config(config, list(overrides))
     except ConfigError as err:
         raise click.ClickException(f"config error: {err}") from None
+    set_limits(**cfg.limits.model_dump())
+    return cfg
 
 
 def _world(cfg: ExperimentConfig):
@@ -56,8 +59,14 @@ def _claim(output, cfg: ExperimentConfig, episodes: str | None = None, overwrite
 def _planner(cfg: ExperimentConfig):
     from film_pip.planners import build_planner
 
+    planner_cfg = cfg.planner
+    if cfg.eval.seed is not None:
+        if "seed" not in type(planner_cfg).model_fields:
+            raise click.ClickException(f"eval.seed: the {planner_cfg.type} planner draws nothing at random; "
+                                       "leave eval.seed out")
+        planner_cfg = planner_cfg.model_copy(update={"seed": cfg.eval.seed})
     try:
-        return build_planner(cfg.planner)
+        return build_planner(planner_cfg)
     except FileNotFoundError as err:
         raise click.ClickException(str(err)) from None
 

@@ -61,8 +61,17 @@ class OnTheFlyConfig(StrictModel):
 
 class EvalConfig(StrictModel):
     batch_size: int = Field(64, ge=1, description="episodes run in lockstep; their plans are batched")
-    seed: int = 0
+    seed: int | None = Field(None, description="seeds the planner's sampler for `eval` and `run` in place of "
+                             "planner.seed (null: planner.seed); a planner that draws nothing refuses it")
     viz_dir: str | None = None
+
+
+class LimitsConfig(StrictModel):
+    """What one episode line may hold; a line past a limit is reported and skipped, and the run goes on."""
+
+    instruction_chars: int = Field(2000, ge=1, description="characters in one instruction")
+    grid_cells: int = Field(512 * 512, ge=4, description="cells in a grid world's map (height x width)")
+    line_bytes: int = Field(1 << 20, ge=64, description="bytes in one episode line")
 
 
 class DataConfig(StrictModel):
@@ -117,11 +126,12 @@ class TrainConfig(StrictModel):
         "then the planner trains as usual, reader included (needs model.text_reader_layers)")
     phrasing_reader_steps: int = Field(
         0, ge=0, description="before the UNet's steps, train the phrasing reader alone this many steps to "
-        "write, for each training instruction, the encoder's states of the world's canonical phrasing of the "
-        "same constraints (needs model.phrasing_reader_layers and a world that gives canonical phrasings)")
+        "write, for each training instruction, the world's canonical phrasing of the same constraints "
+        "(needs model.phrasing_reader_layers and a world that gives canonical phrasings)")
     freeze: list[str] = Field(
         default_factory=list, description="parts of the model whose weights the UNet's steps leave as they are, "
-        "e.g. [unet] to fit only the phrasing reader to the planner's own loss after train.phrasing_reader_steps")
+        "e.g. [unet] to fine-tune only the canvas projection (the phrasing reader never takes the UNet's "
+        "loss: it writes word pieces)")
     phrasing_reader_batch_size: int = Field(64, ge=1)
     phrasing_reader_learning_rate: float = Field(5e-4, gt=0)
     regression_warmup_steps: int = Field(
@@ -225,6 +235,7 @@ class ExperimentConfig(StrictModel):
     data: DataConfig = Field(default_factory=DataConfig)
     onthefly: OnTheFlyConfig = Field(default_factory=OnTheFlyConfig)
     eval: EvalConfig = Field(default_factory=EvalConfig)
+    limits: LimitsConfig = Field(default_factory=LimitsConfig)
 
     @model_validator(mode="after")
     def _stages_fit(self) -> "ExperimentConfig":

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -17,8 +18,28 @@ from pydantic import BaseModel, ValidationError
 M = TypeVar("M", bound=BaseModel)
 
 
-MAX_INSTRUCTION_CHARS = 2000  # a paragraph; far past any encoder's token window, so nothing is lost
-MAX_LINE_BYTES = 1 << 20  # one episode line; a longer one is skipped unread
+@dataclass
+class Limits:
+    """What one episode line may hold (the config's ``limits`` section sets them for a run)."""
+
+    instruction_chars: int = 2000  # a paragraph; far past any encoder's token window, so nothing is lost
+    grid_cells: int = 512 * 512  # a grid world's map; a 10000 x 10000 one would take gigabytes per batch
+    line_bytes: int = 1 << 20  # one episode line; a longer one is skipped unread
+
+
+LIMITS = Limits()
+
+
+def set_limits(instruction_chars: int, grid_cells: int, line_bytes: int) -> None:
+    LIMITS.instruction_chars, LIMITS.grid_cells, LIMITS.line_bytes = instruction_chars, grid_cells, line_bytes
+
+
+def check_instruction(text: str) -> str:
+    """A pydantic field validator's body: the instruction within ``limits.instruction_chars``."""
+    if len(text) > LIMITS.instruction_chars:
+        raise ValueError(f"{len(text)} characters; an instruction may have at most {LIMITS.instruction_chars} "
+                         "(limits.instruction_chars)")
+    return text
 
 
 class EpisodeError(ValueError):
@@ -52,8 +73,9 @@ def text_lines(path: str | Path) -> Iterator[tuple[int, str | None, str]]:
     None with the reason, so one bad byte costs one line, not the file."""
     with open(path, "rb") as f:
         for lineno, raw in enumerate(f, 1):
-            if len(raw) > MAX_LINE_BYTES:
-                yield lineno, None, f"{len(raw)} bytes, more than an episode line may hold ({MAX_LINE_BYTES})"
+            if len(raw) > LIMITS.line_bytes:
+                yield lineno, None, (f"{len(raw)} bytes, more than an episode line may hold ({LIMITS.line_bytes}, "
+                                     "limits.line_bytes)")
                 continue
             try:
                 line = raw.decode("utf-8")

@@ -1,14 +1,15 @@
-"""``train.phrasing_reader_steps``: the phrasing reader learns to write the canonical phrasing's states.
+"""``train.phrasing_reader_steps``: the phrasing reader learns to write the canonical phrasing.
 
-Each training instruction that the world paired with its canonical phrasing (the same constraints in
-the phrasing the UNet was trained on) is one example: the reader reads the encoder's states of the
-instruction and is fitted, by mean squared error, to the encoder's states of the canonical phrasing.
-The UNet takes no part, so a step costs a few milliseconds of transformer work and any planner that
-reads the canonical phrasing can be given the reader afterwards (``train.init_from``).
+Each sentence of a training instruction that the world paired with its canonical phrasing (the same
+constraints in the phrasing the UNet was trained on, one sentence per constraint) is one example, with
+the canonical sentence in its place: the reader reads the encoder's states of the sentence alone and is
+fitted, by cross-entropy, to the canonical sentence's word pieces. The UNet takes
+no part, so a step costs a few milliseconds of transformer work and any planner that reads the
+canonical phrasing can be given the reader afterwards (``train.init_from``).
 
-A held-out share of the instructions (picked by a hash of the text, so the same ones at every run)
-measures, every tenth of the steps, the error relative to the targets' variance and how often the
-rewrite is nearer its own canonical phrasing than any other of the same length ("nearest right").
+A held-out share of the distinct sentences (picked by a hash of the text, so the same ones at every
+run) measures, every tenth of the steps, the share of word pieces written right and the share of
+sentences whose whole canonical sentence was written right ("written right").
 """
 
 from __future__ import annotations
@@ -16,7 +17,6 @@ from __future__ import annotations
 import hashlib
 import math
 import time
-from collections import defaultdict
 from typing import Callable
 
 import torch
@@ -30,60 +30,60 @@ def _held_out(text: str, share: float) -> bool:
     return int(hashlib.sha1(text.encode()).hexdigest()[:8], 16) < share * 0xFFFFFFFF
 
 
-def _geometry(pipe: PIPPipeline, canonical: list[str]) -> tuple[int, int, dict[str, int]]:
-    """(edge tokens, tokens per sentence, sentences per canonical text) of the canonical phrasings, which
-    must all have edge + per x sentences tokens."""
+def _geometry(pipe: PIPPipeline, canonical: list[str]) -> tuple[int, list[int], dict[str, list[int]]]:
+    """(word pieces per sentence, the ids they use, the ids of each) of the canonical sentences, which
+    must all have the same number of word pieces."""
     distinct = list(dict.fromkeys(canonical))
-    _, mask = pipe.embed_instructions(distinct)
-    lengths = mask.sum(1).tolist()
-    counts = {t: len(split_sentences(t)) for t in distinct}
-    by_count = {counts[t]: int(n) for t, n in zip(distinct, lengths)}
-    if len(by_count) == 1:
-        (k, n), = by_count.items()
-        edge = 2 if n > 2 and (n - 2) % k == 0 else 0
-        per = (n - edge) // k
-    else:
-        (k1, n1), (k2, n2) = sorted(by_count.items())[:2]
-        per = (n2 - n1) // (k2 - k1)
-        edge = n1 - per * k1
-    for t, n in zip(distinct, lengths):
-        if n != edge + per * counts[t]:
-            raise ValueError(f"phrasing reader: the canonical phrasing {t!r} has {int(n)} tokens, not "
-                             f"{edge} + {per} x {counts[t]}; its sentences must all have the same length")
-    return edge, per, counts
+    pieces = dict(zip(distinct, pipe.text_encoder.word_pieces(distinct)))
+    per = len(next(iter(pieces.values())))
+    for text, ids in pieces.items():
+        if len(ids) != per:
+            raise ValueError(f"phrasing reader: the canonical sentence {text!r} has {len(ids)} word pieces, not "
+                             f"{per}; the canonical sentences must all have the same length")
+    return per, sorted({i for ids in pieces.values() for i in ids}), pieces
 
 
-def _batches(pipe: PIPPipeline, texts: list[str], targets: list[str]):
-    tokens, mask = pipe.embed_instructions(texts)
-    ids, counts = pipe.sentence_ids(texts)
-    goal, goal_mask = pipe.embed_instructions(targets)
-    return tokens, ids[:, : tokens.shape[1]], mask, counts, goal, goal_mask
+def sentence_pairs(instructions: list[str], canonical: list[str | None],
+                   log: Callable[[str], None] = print) -> list[tuple[str, str]]:
+    """The distinct (sentence, canonical sentence) pairs of the instructions the world gave a canonical
+    phrasing, matched in order; an instruction with another number of sentences is left out."""
+    pairs, skipped = {}, 0
+    for text, canon in zip(instructions, canonical):
+        if not canon:
+            continue
+        said, meant = split_sentences(text), split_sentences(canon)
+        if len(said) != len(meant):
+            skipped += 1
+            continue
+        pairs.update(dict.fromkeys(zip(said, meant)))
+    if skipped:
+        log(f"phrasing reader: {skipped} instructions have another number of sentences than their canonical "
+            "phrasing; left out")
+    return list(pairs)
 
 
-def _evaluate(pipe: PIPPipeline, pairs: list[tuple[str, str]], variance: float) -> dict:
-    """Relative error and nearest-right share over held-out (instruction, canonical) pairs."""
+def _targets(pieces: list[list[int]], index: dict[int, int]) -> torch.Tensor:
+    """(B, T) class index of each canonical word piece."""
+    return torch.tensor([[index[i] for i in ids] for ids in pieces], dtype=torch.long)
+
+
+def _evaluate(pipe: PIPPipeline, pairs: list[tuple[str, str]], pieces: dict[str, list[int]],
+              index: dict[int, int]) -> dict:
+    """Word pieces and whole sentences written right over held-out (sentence, canonical) pairs."""
     reader = pipe.phrasing_reader
     reader.eval()
-    by_count: dict[int, list[str]] = defaultdict(list)
-    for c in dict.fromkeys(c for _, c in pairs):
-        by_count[len(split_sentences(c))].append(c)
-    candidates = {k: pipe.embed_instructions(cs)[0] for k, cs in by_count.items()}
-    err = n = right = 0.0
+    right_pieces = right = 0
     with torch.no_grad():
         for start in range(0, len(pairs), 256):
             chunk = pairs[start: start + 256]
-            tokens, ids, mask, counts, goal, goal_mask = _batches(pipe, [t for t, _ in chunk], [c for _, c in chunk])
-            out, out_mask = reader(tokens, ids, mask, counts)
-            err += float(((out - goal[:, : out.shape[1]]) ** 2).sum(-1)[out_mask].sum())
-            n += float(out_mask.sum())
-            for (_, c), o, m in zip(chunk, out, out_mask):
-                k = len(split_sentences(c))
-                cand = candidates[k][:, : int(m.sum())]
-                best = int(((cand - o[m][None]) ** 2).sum((1, 2)).argmin())
-                right += by_count[k][best] == c
+            logits = reader(*pipe.embed_instructions([t for t, _ in chunk]))
+            hit = logits.argmax(-1).cpu() == _targets([pieces[c] for _, c in chunk], index)
+            right_pieces += int(hit.sum())
+            right += int(hit.all(1).sum())
     reader.train()
-    return {"relative_error": round(err / max(n, 1) / pipe.text_encoder.token_dim / variance, 4),
-            "nearest_right_pct": round(100 * right / max(len(pairs), 1), 2), "held_out_instructions": len(pairs)}
+    total = max(len(pairs), 1)
+    return {"word_pieces_right_pct": round(100 * right_pieces / (total * reader.output_length), 3),
+            "written_right_pct": round(100 * right / total, 2), "held_out_sentences": len(pairs)}
 
 
 def distill_phrasing_reader(pipe: PIPPipeline, dataset: PlanDataset, steps: int, batch_size: int, lr: float,
@@ -94,25 +94,15 @@ def distill_phrasing_reader(pipe: PIPPipeline, dataset: PlanDataset, steps: int,
     reader = pipe.phrasing_reader
     if reader is None:
         raise ValueError("train.phrasing_reader_steps needs a phrasing reader: set model.phrasing_reader_layers")
-    pairs = [(t, c) for t, c in zip(dataset.instructions, dataset.instruction_canonical or []) if c]
+    pairs = sentence_pairs(dataset.instructions, dataset.instruction_canonical or [], log)
     if not pairs:
         raise ValueError("train.phrasing_reader_steps: this world gives no canonical phrasing of its "
                          "training instructions")
-    edge, per, counts = _geometry(pipe, [c for _, c in pairs])
-    reader.set_geometry(edge, per)
-    matched = [(t, c) for t, c in pairs if len(split_sentences(t)) == counts[c]]
-    if len(matched) < len(pairs):
-        log(f"phrasing reader: {len(pairs) - len(matched)} of {len(pairs)} instructions have another number "
-            "of sentences than their canonical phrasing; left out")
-    train = [p for p in matched if not _held_out(p[0], held_out_share)]
-    held = [p for p in matched if _held_out(p[0], held_out_share)]
-    buckets: dict[int, list[tuple[str, str]]] = defaultdict(list)
-    for p in train:
-        buckets[counts[p[1]]].append(p)
-    sizes = torch.tensor([len(b) for b in buckets.values()], dtype=torch.float)
-    keys = list(buckets)
-    goal, goal_mask = pipe.embed_instructions(list(dict.fromkeys(c for _, c in matched)))
-    variance = float(goal[goal_mask].var(0).mean())
+    per, vocabulary, pieces = _geometry(pipe, [c for _, c in pairs])
+    reader.set_geometry(per, vocabulary)
+    index = {i: k for k, i in enumerate(vocabulary)}
+    train = [p for p in pairs if not _held_out(p[0], held_out_share)]
+    held = [p for p in pairs if _held_out(p[0], held_out_share)]
     opt = torch.optim.AdamW(reader.parameters(), lr=lr, weight_decay=0.01)
     warmup = min(100, max(1, steps // 20))
     sched = torch.optim.lr_scheduler.LambdaLR(
@@ -123,11 +113,11 @@ def distill_phrasing_reader(pipe: PIPPipeline, dataset: PlanDataset, steps: int,
     curve = []
     bar = tqdm(range(steps), desc="phrasing reader", disable=not progress, dynamic_ncols=True)
     for step in bar:
-        bucket = buckets[keys[int(torch.multinomial(sizes, 1, generator=gen))]]
-        idx = torch.randint(0, len(bucket), (batch_size,), generator=gen).tolist()
-        tokens, ids, mask, cnt, goal, goal_mask = _batches(pipe, [bucket[i][0] for i in idx], [bucket[i][1] for i in idx])
-        out, out_mask = reader(tokens, ids, mask, cnt)
-        loss = ((out - goal[:, : out.shape[1]]) ** 2)[out_mask].mean() / variance
+        batch = [train[i] for i in torch.randint(0, len(train), (batch_size,), generator=gen).tolist()]
+        tokens, mask = pipe.embed_instructions([t for t, _ in batch])
+        logits = reader(tokens.to(reader.device), mask.to(reader.device))
+        target = _targets([pieces[c] for _, c in batch], index).to(logits.device)
+        loss = torch.nn.functional.cross_entropy(logits.flatten(0, 1), target.flatten())
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(reader.parameters(), 1.0)
@@ -135,11 +125,11 @@ def distill_phrasing_reader(pipe: PIPPipeline, dataset: PlanDataset, steps: int,
         sched.step()
         bar.set_postfix(loss=f"{loss.item():.4f}")
         if held and ((step + 1) % every == 0 or step + 1 == steps):
-            figures = {"step": step + 1, "loss": round(loss.item(), 5), **_evaluate(pipe, held, variance)}
+            figures = {"step": step + 1, "loss": round(loss.item(), 5), **_evaluate(pipe, held, pieces, index)}
             curve.append(figures)
             log("phrasing reader: " + ", ".join(f"{k} {v}" for k, v in figures.items()))
     reader.eval()
     pipe.forget_rewrites()
-    return {"phrasing_reader_steps": steps, "edge_tokens": edge, "tokens_per_sentence": per,
-            "training_instructions": len(train), "wall_seconds": round(time.perf_counter() - started, 1),
+    return {"phrasing_reader_steps": steps, "tokens_per_sentence": per, "vocabulary": len(vocabulary),
+            "training_sentences": len(train), "wall_seconds": round(time.perf_counter() - started, 1),
             "curve": curve}

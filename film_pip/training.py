@@ -87,9 +87,7 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
     if instruction_dropout > 0:
         dropped = torch.rand(len(texts), generator=generator) < instruction_dropout
         texts = [UNCONDITIONAL if d else t for t, d in zip(texts, dropped.tolist())]
-    reader = pipe.phrasing_reader
-    learning = reader is not None and reader.training and any(q.requires_grad for q in reader.parameters())
-    tokens, mask = pipe.encode_instructions(texts, grad=True) if learning else pipe.encode_instructions(texts)
+    tokens, mask = pipe.encode_instructions(texts)
     spatial, cond = pipe.condition(canvas, tokens.to(device), mask.to(device))
     pred = pipe.unet(pipe.denoise_step_input(spatial, noisy), t, **cond).sample
     kind = sched.config.prediction_type
@@ -252,8 +250,8 @@ def init_weights(pipe: PIPPipeline, spec: str, log: Callable[[str], None] = prin
                          "this model does" + ("" if name in ours else " not"))
     for name, module in ours.items():
         other = theirs[name]
-        if name == "phrasing_reader":  # its output length was measured on the source's canonical phrasing
-            module.set_geometry(other.config.edge_tokens, other.config.tokens_per_sentence)
+        if name == "phrasing_reader":  # its output length and words come from the source's canonical phrasing
+            module.set_geometry(other.config.tokens_per_sentence, other.config.vocabulary or [])
         try:
             module.load_state_dict({k: v.float() for k, v in other.state_dict().items()})
         except RuntimeError as err:
@@ -325,7 +323,9 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
                          f"(its parts: {', '.join(pipe.components())})")
     for name, module in pipe.components().items():
         module.requires_grad_(name not in frozen)
-    params = [p for name, m in pipe.components().items() if name not in frozen for p in m.parameters()]
+    # the phrasing reader writes word pieces, through which no gradient passes: it trains on its own steps
+    params = [p for name, m in pipe.components().items() if name not in frozen | {"phrasing_reader"}
+              for p in m.parameters()]
     optimizer = torch.optim.AdamW(params, lr=tc.learning_rate, weight_decay=tc.weight_decay)
     lr_scheduler = get_cosine_schedule_with_warmup(optimizer, tc.warmup_steps, tc.max_steps)
     ema = EMAModel(params, decay=tc.ema_decay)

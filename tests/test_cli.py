@@ -191,3 +191,55 @@ def test_demo_runs_from_anywhere_on_the_checkpoints_own_settings(tmp_path, monke
     assert summary["episodes"] == 3 and summary["executed_sr"] >= 66.0
     info = json.loads((BUILTIN_DIR / f"compile-{setting}" / "planner_config.json").read_text())
     assert info["run"]["planner"]["type"] == "pip" and "checkpoint" not in info["run"]["planner"]
+
+
+def test_eval_seed_seeds_the_planner_and_is_refused_where_nothing_is_drawn():
+    import click
+    import torch
+
+    from film_pip.cli import _planner
+    from film_pip.config import load_config
+
+    seeded = _planner(load_config("configs/compile-mo1g.yaml", ["eval.seed=7"]))
+    own = _planner(load_config("configs/compile-mo1g.yaml", ["planner.seed=3"]))
+    assert seeded.config.seed == 7 and own.config.seed == 3
+    draws = []
+    for planner in (seeded, own, _planner(load_config("configs/compile-mo1g.yaml", ["planner.seed=7"]))):
+        planner.reset()
+        draws.append(torch.randn(4, generator=planner.generator))
+    assert not torch.equal(draws[0], draws[1]) and torch.equal(draws[0], draws[2])
+    with pytest.raises(click.ClickException, match="draws nothing at random"):
+        _planner(load_config("configs/compile-mo1g.yaml", ["planner.type=expert", "eval.seed=7"]))
+
+
+def test_limits_are_config_fields_and_a_line_past_one_is_skipped_with_its_field(tmp_path):
+    """A 600 x 600 CompILE grid and a 2001-character instruction pass the default limits by one line each;
+    the other episodes run. Raised in the config, the same lines are read."""
+    from adapters.compile.episodes import parse_episode
+    from film_pip import episode_files
+
+    runner = CliRunner()
+    res = runner.invoke(main, ["episodes", "compile", "--setting", "mo1g", "--n", "1", "--seed", "3", "--size", "8"])
+    good = json.loads(res.output.strip().splitlines()[0])
+    big = {**good, "id": "big", "size": [600, 600]}
+    wordy = {**good, "id": "wordy", "instruction": "go " * 667}
+    episodes = tmp_path / "ep.jsonl"
+    episodes.write_text("\n".join(json.dumps(e) for e in (good, big, wordy)) + "\n")
+    try:
+        res = runner.invoke(main, ["eval", "configs/compile-mo1g.yaml", "planner.type=fmm", "--episodes",
+                                   str(episodes), "--output", str(tmp_path / "r.jsonl"), "--quiet"])
+        assert res.exit_code == 0, res.output
+        assert "line 2 (big): field 'size': 600 x 600 is 360000 cells" in res.output
+        assert "line 3 (wordy): field 'instruction': 2001 characters" in res.output
+        assert len((tmp_path / "r.jsonl").read_text().splitlines()) == 1
+        res = runner.invoke(main, ["eval", "configs/compile-mo1g.yaml", "planner.type=fmm",
+                                   "limits.grid_cells=400000", "limits.instruction_chars=3000", "--episodes",
+                                   str(episodes), "--output", str(tmp_path / "r2.jsonl"), "--quiet"])
+        assert res.exit_code == 0 and "skipped" not in res.output, res.output
+        assert len((tmp_path / "r2.jsonl").read_text().splitlines()) == 3
+        assert parse_episode(json.dumps(big)).size == (600, 600)
+        assert parse_episode(json.dumps(wordy)).id == "wordy"
+    finally:
+        episode_files.set_limits(**episode_files.Limits().__dict__)
+    with pytest.raises(episode_files.EpisodeError, match="limits.grid_cells"):
+        parse_episode(json.dumps(big))

@@ -1,11 +1,13 @@
 """Fuzzed inputs: random mutations of valid episode lines and configs. The property: never a
 traceback; a bad line is one error naming its line, a good line is read, a bad config is one
-``ConfigError`` line. 2,000+ generated inputs per run (benchmarks/fuzz_inputs.py runs more)."""
+``ConfigError`` line. 2,400 generated inputs per run; ``FILM_PIP_FUZZ_SCALE=N`` runs N times as many
+(``python benchmarks/fuzz_inputs.py`` runs 100,000 and counts them)."""
 
 from __future__ import annotations
 
 import functools
 import json
+import os
 import re
 from pathlib import Path
 
@@ -16,7 +18,15 @@ from film_pip.config import ConfigError, load_config
 from film_pip.episode_files import EpisodeError
 
 ROOT = Path(__file__).resolve().parents[1]
-SETTINGS = settings(max_examples=500, deadline=None, suppress_health_check=list(HealthCheck))
+SCALE = int(os.environ.get("FILM_PIP_FUZZ_SCALE", "1"))
+
+
+def _settings(examples: int) -> settings:
+    return settings(max_examples=examples * SCALE, deadline=None, suppress_health_check=list(HealthCheck),
+                    database=None)
+
+
+SETTINGS = _settings(500)
 
 JUNK = st.one_of(st.none(), st.booleans(), st.integers(-10**9, 10**9), st.floats(allow_nan=True),
                  st.text(max_size=30), st.lists(st.integers(-50, 50), max_size=4),
@@ -95,7 +105,7 @@ def test_alfred_lines(tmp_path_factory, data):
 CONFIG = (ROOT / "configs" / "compile-mo1g.yaml").read_text()
 
 
-@settings(max_examples=600, deadline=None, suppress_health_check=list(HealthCheck))
+@_settings(600)
 @given(data=st.data())
 def test_fuzzed_configs_are_one_line_config_errors(tmp_path_factory, data):
     import yaml
@@ -121,7 +131,7 @@ def test_fuzzed_configs_are_one_line_config_errors(tmp_path_factory, data):
 RECORDING = ROOT / "tests" / "data" / "recordings" / "trial_T20190907_004321_405868-0-2"
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=list(HealthCheck))
+@_settings(300)
 @given(data=st.data())
 def test_fuzzed_recording_metadata_is_one_recording_error(tmp_path_factory, data):
     import shutil

@@ -1,4 +1,4 @@
-"""The phrasing reader: any phrasing rewritten into the token states of the world's canonical phrasing."""
+"""The phrasing reader: any phrasing rewritten into the world's canonical phrasing, which the encoder reads."""
 
 import json
 
@@ -15,27 +15,36 @@ def _pipe(minilm_encoder, tiny_model_cfg, **model):
     return PIPPipeline.create(cfg, minilm_encoder, ["red cube", "blue cube"], (8, 8))
 
 
-def test_sentence_ids_follow_the_sentences(minilm_encoder, tiny_model_cfg):
-    pipe = _pipe(minilm_encoder, tiny_model_cfg)
-    text = "Put red on blue. Is green under yellow? Fine!"
-    ids, counts = pipe.sentence_ids([text])
-    words = minilm_encoder.tokenizer.convert_ids_to_tokens(minilm_encoder.tokenizer(text)["input_ids"])
-    by_word = dict(zip(words, ids[0].tolist()))
-    assert counts.tolist() == [3]
-    assert (by_word["[CLS]"], by_word["red"], by_word["green"], by_word["?"], by_word["fine"], by_word["[SEP]"]) == (
-        0, 1, 2, 2, 3, 0)
-
-
-def test_untrained_reader_refuses_and_trained_geometry_sets_the_length(minilm_encoder, tiny_model_cfg):
+def test_untrained_reader_refuses_and_each_sentence_is_written_alone(minilm_encoder, tiny_model_cfg):
     pipe = _pipe(minilm_encoder, tiny_model_cfg)
     with pytest.raises(ValueError, match="not been trained"):
         pipe.encode_instructions(["Put red on blue."])
-    pipe.phrasing_reader.set_geometry(2, 9)
-    tokens, mask = pipe.encode_instructions(["Put red on blue.", "Put red on blue. Then green onto yellow."])
-    assert tokens.shape == (2, 20, minilm_encoder.token_dim) and mask.sum(1).tolist() == [11, 20]
-    assert torch.all(tokens[0, 11:] == 0)
+    words = minilm_encoder.word_pieces(["stack red blue cube"])[0]
+    pipe.phrasing_reader.set_geometry(9, words)
+    reader = pipe.phrasing_reader
+    logits = reader(*pipe.embed_instructions(["Put red on blue.", "Then green onto yellow, please."]))
+    assert logits.shape == (2, 9, len(words))
+    both, first, second = pipe.read_phrasings(["Put red on blue. Then green onto yellow, please.",
+                                               "Put red on blue.", "Then green onto yellow, please."])
+    assert both == f"{first} {second}" and set(minilm_encoder.word_pieces([both])[0]) <= set(words)
+    assert len(minilm_encoder.word_pieces([first])[0]) == 9
+    tokens, mask = pipe.encode_instructions(["Put red on blue. Then green onto yellow, please."])
+    assert torch.equal(tokens, pipe.embed_instructions([both])[0])
     with pytest.raises(ValueError, match="do not fit"):
-        pipe.phrasing_reader.set_geometry(2, 40)
+        pipe.phrasing_reader.set_geometry(40, words)
+
+
+def test_written_word_pieces_read_back_as_the_canonical_states(minilm_encoder):
+    """What the reader writes is read by the encoder as the canonical phrasing itself: the round trip
+    through the written text gives the canonical phrasing's states exactly."""
+    text = canonical_text([("red", "blue"), ("green", "red")])
+    pieces = minilm_encoder.word_pieces([text])[0]
+    assert len(pieces) == 18
+    back = minilm_encoder.text_of(pieces)
+    assert back.lower() == text.lower()
+    a, _ = minilm_encoder.embed_text([text])
+    b, _ = minilm_encoder.embed_text([back])
+    assert torch.equal(a, b)
 
 
 def test_canonical_phrasings_of_unequal_sentences_are_refused(minilm_encoder, tiny_model_cfg):
@@ -47,6 +56,10 @@ def test_canonical_phrasings_of_unequal_sentences_are_refused(minilm_encoder, ti
                      instructions=["red on blue.", "green on red.", "a. b."],
                      instruction_canonical=["Stack red cube on top of blue cube.", "Stack green on red.",
                                             "Stack red cube on top of blue cube. Stack red cube on top of blue cube."])
+    from film_pip.phrasing_distillation import sentence_pairs
+
+    assert sentence_pairs(["a. b.", "c.", "d. e."], ["A. B.", None, "D."], log=lambda _: None) == [("a.", "A."),
+                                                                                                   ("b.", "B.")]
     with pytest.raises(ValueError, match="must all have the same length"):
         distill_phrasing_reader(pipe, ds, 1, 2, 1e-3, 0, log=lambda _: None, progress=False)
     ds.instruction_canonical = None
@@ -69,8 +82,8 @@ def test_kuka_states_carry_the_canonical_phrasing_of_their_visible_constraints()
 
 
 def test_tiny_reader_distils_the_grammar_and_reloads(tmp_path):
-    """A tiny planner with a one-layer phrasing reader, trained on grammar sentences: the held-out rewrites
-    come nearer their own canonical phrasing than chance, and the checkpoint reloads to the same tokens."""
+    """A tiny planner with a one-layer phrasing reader, trained on grammar sentences: it writes the held-out
+    instructions' canonical phrasings better than chance, and the checkpoint reloads to the same writing."""
     from film_pip.config import load_config
     from film_pip.models.pipeline_pip import PIPPipeline
     from film_pip.training import train
@@ -87,19 +100,22 @@ def test_tiny_reader_distils_the_grammar_and_reloads(tmp_path):
     final = train(cfg, progress=False, log=lambda _: None)
     lines = [json.loads(line) for line in (tmp_path / "run" / "log.jsonl").read_text().splitlines()]
     result = next(line["phrasing_reader"] for line in lines if "phrasing_reader" in line)
-    assert (result["edge_tokens"], result["tokens_per_sentence"]) == (2, 9)
+    assert (result["tokens_per_sentence"], result["vocabulary"]) == (9, 10)
     first, last = result["curve"][0], result["curve"][-1]
-    assert last["held_out_instructions"] >= 5
+    assert last["held_out_sentences"] >= 5
     # 12 canonical sentences (ordered colour pairs): chance is 8 %
-    assert last["nearest_right_pct"] > 30 and last["relative_error"] < first["relative_error"]
+    assert last["written_right_pct"] > 30 and last["word_pieces_right_pct"] > first["word_pieces_right_pct"]
     assert any(line.get("eval", {}).get("after") == "phrasing_reader" for line in lines)
     pipe = PIPPipeline.from_pretrained(final)
     assert pipe.meta["training"]["phrasing_reader_steps"] == 300
     texts = ["Put the red cube under the blue cube.", "Put the blue cube under the red cube."]
-    a, ma = pipe.encode_instructions(texts)
-    b, _ = PIPPipeline.from_pretrained(final).encode_instructions(texts)
-    assert torch.equal(a, b) and ma.sum(1).tolist() == [11, 11]
-    assert (a[0] - a[1]).abs().mean() > 0.01  # swapped roles, other tokens
+    written = pipe.read_phrasings(texts)
+    assert written == PIPPipeline.from_pretrained(final).read_phrasings(texts)
+    assert all(len(minilm_pieces(pipe, w)) == 9 for w in written)
+
+
+def minilm_pieces(pipe, text: str) -> list[int]:
+    return pipe.text_encoder.word_pieces([text])[0]
 
 
 def test_a_break_inside_one_constraint_sentence_stays_one_sentence():
@@ -112,7 +128,8 @@ def test_a_break_inside_one_constraint_sentence_stays_one_sentence():
 
 def test_shipped_language_planner_moves_the_cube_its_words_put_on_top():
     """The same words in the other order: "blue under red" puts red on blue, "red under blue" blue on red.
-    The shipped planner's conditioning differs, and so do the cube it picks and the one it paints as goal."""
+    The shipped planner writes the two canonical phrasings, its conditioning differs, and so do the cube
+    it picks and the one it paints as goal."""
     from adapters.kuka.canvas import support_at
     from adapters.kuka.episodes import KukaEpisode, generate_episode
     from adapters.kuka.psi import read_plan
@@ -128,14 +145,16 @@ def test_shipped_language_planner_moves_the_cube_its_words_put_on_top():
                                                     "Could you get yellow beneath green?"],
             (("blue", "red"), ("yellow", "green")): ["Put the red cube under the blue cube.",
                                                     "Could you get green beneath yellow?"]}
-    moves, tokens = [], []
+    moves, tokens, written = [], [], []
     for constraints, sentences in said.items():
         task = KukaTask(KukaEpisode("swap", "rearrange", "single", blocks, list(constraints), sentences), world.scene,
                         cfg.world.expert_order)
         request = world.request(task)
         tokens.append(planner.pipeline.encode_instructions([request.instruction])[0])
+        written.append(planner.pipeline.read_phrasings([request.instruction])[0])
         plan = planner.plan_batch([request])[0]
         top, place = read_plan(plan.path_map, plan.goal_map, task.blocks())
         moves.append((top, support_at(task.blocks(), top, place)))
+    assert written == ["stack red cube on top of blue cube.", "stack blue cube on top of red cube."]
     assert (tokens[0] - tokens[1]).abs().mean() > 0.01
     assert moves == [("red", "blue"), ("blue", "red")]

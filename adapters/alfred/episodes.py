@@ -16,7 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from adapters.alfred.data import AlfredDataError, ObjectId, Trajectory
 from adapters.film.geometry import MOVES, Pose, integrate
-from film_pip.episode_files import MAX_INSTRUCTION_CHARS, EpisodeError, parse_line, read_lines
+from film_pip.episode_files import EpisodeError, check_instruction, parse_line, read_lines
 
 FORMAT = 1
 MAX_STEPS = 100
@@ -53,7 +53,8 @@ class AlfredEpisode(BaseModel):
     ann: int = Field(ge=0)
     subgoal: int = Field(ge=0)
     start: PoseSpec
-    instruction: str = Field(max_length=MAX_INSTRUCTION_CHARS)
+    instruction: str
+    instruction_within_limits = field_validator("instruction")(check_instruction)
     task_desc: str = ""
     target: TargetSpec
     expert_actions: list[Literal["MoveAhead", "RotateLeft", "RotateRight"]]

@@ -7,9 +7,9 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from film_pip.episode_files import MAX_INSTRUCTION_CHARS, EpisodeError, parse_line, read_lines
+from film_pip.episode_files import LIMITS, EpisodeError, check_instruction, parse_line, read_lines
 
 __all__ = ["Episode", "EpisodeError", "ObjectSpec", "episode_line", "parse_episode", "read_episodes"]
 
@@ -32,17 +32,22 @@ class Episode(BaseModel):
     agent: tuple[int, int]
     obstacles: list[tuple[int, int]]
     objects: list[ObjectSpec]
-    instruction: str = Field(min_length=1, max_length=MAX_INSTRUCTION_CHARS)
+    instruction: str = Field(min_length=1)
     target: str
     reference: str | None = None
     view_radius: int | None = Field(None, ge=1)
     max_steps: int = Field(64, ge=1)
+
+    instruction_within_limits = field_validator("instruction")(check_instruction)
 
     @model_validator(mode="after")
     def _check(self) -> "Episode":
         h, w = self.size
         if h < 2 or w < 2:
             raise ValueError(f"field 'size': {list(self.size)} is too small")
+        if h * w > LIMITS.grid_cells:
+            raise ValueError(f"field 'size': {h} x {w} is {h * w} cells; a grid may have at most "
+                             f"{LIMITS.grid_cells} (limits.grid_cells)")
 
         def inside(field: str, cell: tuple[int, int]) -> None:
             if not (0 <= cell[0] < h and 0 <= cell[1] < w):

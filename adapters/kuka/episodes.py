@@ -128,9 +128,10 @@ def _check_sentence(where: str, field_name: str, sentence, constraint: tuple[str
         raise EpisodeError(where, field_name, f"expected a sentence, got {sentence!r}")
     if not sentence.strip():
         raise EpisodeError(where, field_name, "empty instruction")
-    if len(sentence) > episode_files.MAX_INSTRUCTION_CHARS:
-        raise EpisodeError(where, field_name, f"{len(sentence)} characters; an instruction may have at most "
-                                              f"{episode_files.MAX_INSTRUCTION_CHARS}")
+    try:
+        episode_files.check_instruction(sentence)
+    except ValueError as err:
+        raise EpisodeError(where, field_name, str(err)) from None
     words = set(re.findall(r"[a-z]+", sentence.lower()))
     strange = sorted((words & COLOUR_WORDS) - set(blocks))
     if strange:

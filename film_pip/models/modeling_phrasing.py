@@ -1,25 +1,23 @@
-"""``model.phrasing_reader_layers``: a reader that turns any phrasing into the phrasing the planner knows.
+"""``model.phrasing_reader_layers``: a reader that rewrites any phrasing into the phrasing the planner knows.
 
 A planner trained on a world's templates reads those templates exactly, and any shift of its token
 inputs unteaches it (benchmarks/NOTES.md, "Language that generalises"). This reader leaves that
-planner as it is. It reads the encoder's contextual token states of whatever the user wrote and
-writes out the token states the same encoder gives the world's canonical phrasing of the same
-constraints, one sentence per constraint ("Stack X cube on top of Y cube."). It is trained on
-sentences from the world's instruction grammar, each paired with its canonical phrasing, by mean
-squared error against the encoder's states of that phrasing (``train.phrasing_reader_steps``).
+planner as it is. It reads the encoder's contextual token states of one sentence of whatever the user
+wrote and writes, word piece by word piece, the world's canonical phrasing of that sentence's
+constraint ("Stack X cube on top of Y cube."). The pipeline reads an instruction a sentence at a time
+(one constraint is one sentence) and joins what was written; the encoder then reads the result, and
+the UNet's cross-attention reads those contextual states exactly as it reads the templates. It is
+trained on sentences from the world's instruction grammar, each paired with its canonical phrasing,
+by cross-entropy on the canonical phrasing's word pieces (``train.phrasing_reader_steps``).
 
-It outputs continuous token states, never a parsed constraint: the relation between the words
-("under", "supports", which colour comes first) is learned from the grammar, and the UNet's
-cross-attention reads the result as it reads the templates.
+It writes a sentence, never a parsed constraint, and nothing in the code reads a relation word: what
+"under", "supports" or the order of the colours mean is learned from the grammar. Two earlier readers
+are in NOTES: one wrote the canonical phrasing's token states directly, by mean squared error, and the
+SI planner was sensitive to what was left of the error; one read whole instructions, and a sentence
+alone was written right where the same sentence beside another was not.
 
-The output has ``edge_tokens + tokens_per_sentence * k`` positions for an instruction of k
-sentences (the canonical phrasing's length: [CLS] and [SEP], and a fixed number of word pieces per
-sentence). Each output position is a learned query for its slot in its sentence; the input tokens
-carry the index of their sentence, and a sentence's queries attend only to that sentence's tokens
-(and the special ones), so what is learned for one sentence holds at every place in the
-instruction. The queries attend to each other, which carries the canonical states' context from one
-sentence to the next. Without that restriction the rewrite of a one-sentence instruction was right
-and that of two or three sentences was not (NOTES).
+The output has ``tokens_per_sentence`` word pieces, the canonical sentence's length without its special
+tokens; each is a learned query that attends to the sentence's token states and to the other queries.
 """
 
 from __future__ import annotations
@@ -32,63 +30,49 @@ from diffusers.configuration_utils import ConfigMixin, register_to_config
 class PhrasingReader(ModelMixin, ConfigMixin):
     @register_to_config
     def __init__(self, token_dim: int, width: int = 256, layers: int = 2, heads: int = 4,
-                 max_sentences: int = 8, max_positions: int = 96, edge_tokens: int = 2,
-                 tokens_per_sentence: int = 0):
+                 max_positions: int = 32, tokens_per_sentence: int = 0, vocabulary: list[int] | None = None):
         super().__init__()
         self.norm_in = torch.nn.LayerNorm(token_dim)
         self.inp = torch.nn.Linear(token_dim, width)
-        self.sentence = torch.nn.Embedding(max_sentences + 1, width)  # 0: the special tokens
         self.position = torch.nn.Embedding(max_positions, width)
-        self.count = torch.nn.Embedding(max_sentences + 1, width)
         enc = torch.nn.TransformerEncoderLayer(width, heads, 2 * width, dropout=0.0, batch_first=True, norm_first=True)
         self.encoder = torch.nn.TransformerEncoder(enc, layers, enable_nested_tensor=False)
         dec = torch.nn.TransformerDecoderLayer(width, heads, 2 * width, dropout=0.0, batch_first=True, norm_first=True)
         self.decoder = torch.nn.TransformerDecoder(dec, layers)
-        self.out = torch.nn.Sequential(torch.nn.LayerNorm(width), torch.nn.Linear(width, token_dim))
+        self.out = self._head(len(vocabulary or []))
 
-    def output_length(self, sentences: int) -> int:
-        """Tokens written for an instruction of ``sentences`` sentences."""
-        if not self.config.tokens_per_sentence:
-            raise ValueError("this phrasing reader has not been trained (tokens_per_sentence is 0)")
-        return self.config.edge_tokens + self.config.tokens_per_sentence * sentences
+    def _head(self, words: int) -> torch.nn.Module | None:
+        if not words:  # not trained yet: set_geometry makes it
+            return None
+        return torch.nn.Sequential(torch.nn.LayerNorm(self.config.width), torch.nn.Linear(self.config.width, words))
 
-    def set_geometry(self, edge_tokens: int, tokens_per_sentence: int) -> None:
-        """Fixed from the canonical phrasings' lengths before training; saved in the config."""
-        if self.config.edge_tokens + tokens_per_sentence * self.config.max_sentences > self.config.max_positions:
-            raise ValueError(f"phrasing reader: {tokens_per_sentence} tokens a sentence do not fit "
-                             f"{self.config.max_sentences} sentences in {self.config.max_positions} positions")
-        self.register_to_config(edge_tokens=edge_tokens, tokens_per_sentence=tokens_per_sentence)
+    @property
+    def output_length(self) -> int:
+        """Word pieces written for one sentence."""
+        if not self.config.tokens_per_sentence or not self.config.vocabulary:
+            raise ValueError("this phrasing reader has not been trained (it has no canonical phrasing to write)")
+        return self.config.tokens_per_sentence
 
-    def _queries(self, sentences: torch.Tensor, length: int) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B, T) slot and (B, T) sentence index (0 for the edge tokens) of each output position."""
-        per, lead = self.config.tokens_per_sentence, self.config.edge_tokens // 2
-        p = torch.arange(length, device=sentences.device)[None].expand(len(sentences), -1)
-        body = per * sentences[:, None]
-        inside = (p >= lead) & (p < lead + body)
-        slot = torch.where(inside, (p - lead) % per, torch.where(p < lead, per + p, per + p - body))
-        sentence = torch.where(inside, 1 + (p - lead).div(per, rounding_mode="floor"), torch.zeros_like(p))
-        return slot.clamp(max=self.config.max_positions - 1), sentence
+    def set_geometry(self, tokens_per_sentence: int, vocabulary: list[int]) -> None:
+        """Fixed from the canonical phrasings before training, and saved in the config: their word pieces
+        per sentence and the encoder's token ids they use (the words the reader can write)."""
+        if tokens_per_sentence > self.config.max_positions:
+            raise ValueError(f"phrasing reader: {tokens_per_sentence} tokens a sentence do not fit its "
+                             f"{self.config.max_positions} positions")
+        vocabulary = [int(v) for v in vocabulary]
+        if vocabulary != list(self.config.vocabulary or []):
+            self.out = self._head(len(vocabulary)).to(self.device, self.dtype)
+        self.register_to_config(tokens_per_sentence=tokens_per_sentence, vocabulary=vocabulary)
 
-    def forward(self, tokens: torch.Tensor, sentence_ids: torch.Tensor, mask: torch.Tensor,
-                sentences: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B, L, D) encoder states, (B, L) sentence index of each token (1-based, 0 for special tokens),
-        (B, L) mask and (B,) sentence counts -> (B, L_out, D) states of the canonical phrasing and their
-        (B, L_out) mask."""
-        top = self.config.max_sentences
-        if int(sentences.max()) > top:
-            raise ValueError(f"phrasing reader: an instruction of {int(sentences.max())} sentences; "
-                             f"it reads at most {top}")
-        sentence_ids = sentence_ids.clamp(0, top)
-        h = self.inp(self.norm_in(tokens)) + self.sentence(sentence_ids)
-        h = self.encoder(h, src_key_padding_mask=~mask)
-        lengths = torch.tensor([self.output_length(int(k)) for k in sentences], device=tokens.device)
-        length = int(lengths.max())
-        slot, q_sentence = self._queries(sentences, length)
-        q = self.position(slot) + self.sentence(q_sentence) + self.count(sentences)[:, None]
-        # a sentence's slots see its own tokens and the special ones; the edge slots see every token
-        allowed = ((q_sentence[:, :, None] == 0) | (sentence_ids[:, None, :] == 0)
-                   | (q_sentence[:, :, None] == sentence_ids[:, None, :])) & mask[:, None, :]
-        blocked = (~allowed).repeat_interleave(self.config.heads, 0)
-        out = self.out(self.decoder(q, h, memory_mask=blocked))
-        out_mask = torch.arange(length, device=tokens.device)[None] < lengths[:, None]
-        return out * out_mask.unsqueeze(-1).to(out.dtype), out_mask
+    def forward(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """(B, L, D) encoder states of one sentence each and their (B, L) mask -> (B, T, V) logits over the
+        vocabulary for each of the canonical sentence's T word pieces."""
+        h = self.encoder(self.inp(self.norm_in(tokens)), src_key_padding_mask=~mask)
+        q = self.position.weight[: self.output_length].expand(len(tokens), -1, -1)
+        return self.out(self.decoder(q, h, memory_key_padding_mask=~mask))
+
+    @torch.no_grad()
+    def write(self, tokens: torch.Tensor, mask: torch.Tensor) -> list[list[int]]:
+        """The encoder's token ids of the canonical sentence written for each sentence."""
+        choice = self(tokens, mask).argmax(-1)
+        return torch.tensor(self.config.vocabulary, device=choice.device)[choice].tolist()

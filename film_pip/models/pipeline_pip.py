@@ -93,7 +93,7 @@ class PIPPipeline:
         self.canvas_scale = float(canvas_scale)
         self._instructions: dict[str, torch.Tensor] = {}
         self._pieces: dict[str, torch.Tensor] = {}  # what the text encoder was run on: texts or sentences
-        self._rewritten: dict[str, torch.Tensor] = {}  # the phrasing reader's output per text
+        self._rewritten: dict[str, str] = {}  # the phrasing reader's canonical sentence per sentence
         self.plan_channels = plan_channels(model_cfg)
 
     # -- construction ------------------------------------------------------------------------
@@ -184,57 +184,29 @@ class PIPPipeline:
             mask[i, : e.shape[0]] = True
         return out, mask
 
-    def sentence_ids(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B, L) the 1-based sentence of each of ``embed_instructions``' tokens (0 for special tokens) and
-        (B,) the number of sentences of each text."""
-        offsets = self.text_encoder.token_offsets(texts)
-        length = max(len(o) for o in offsets)
-        ids = torch.zeros(len(texts), length, dtype=torch.long)
-        counts = []
-        for i, (text, tokens) in enumerate(zip(texts, offsets)):
-            starts, at = [], 0
-            for sentence in split_sentences(text):
-                at = text.index(sentence, at)
-                starts.append(at)
-                at += len(sentence)
-            counts.append(len(starts))
-            for j, (a, b) in enumerate(tokens):
-                if b > a:
-                    ids[i, j] = sum(1 for s in starts if s <= a)
-        return ids, torch.tensor(counts)
-
     @torch.no_grad()
-    def rewrite_phrasings(self, texts: list[str]) -> list[torch.Tensor]:
-        """The phrasing reader's (L_out, D) states for each text, cached per distinct text."""
-        missing = [t for t in dict.fromkeys(texts) if t not in self._rewritten]
+    def read_phrasings(self, texts: list[str]) -> list[str]:
+        """The canonical phrasing the phrasing reader writes for each text: each sentence (one constraint)
+        is read alone and the written sentences are joined; cached per distinct sentence."""
+        missing = [s for s in dict.fromkeys(s for t in texts for s in split_sentences(t)) if s not in self._rewritten]
+        reader = self.phrasing_reader
         for start in range(0, len(missing), 256):
             chunk = missing[start: start + 256]
-            out, out_mask = self._read_phrasings(chunk)
-            for t, e, m in zip(chunk, out, out_mask):
-                self._rewritten[t] = e[m].to("cpu", torch.float16)
-        return [self._rewritten[t] for t in texts]
+            tokens, mask = self.embed_instructions(chunk)
+            for s, w in zip(chunk, reader.write(tokens.to(reader.device, reader.dtype), mask.to(reader.device))):
+                self._rewritten[s] = self.text_encoder.text_of(w)
+        return [" ".join(self._rewritten[s] for s in split_sentences(t)) for t in texts]
 
     def forget_rewrites(self) -> None:
         """Drop the cached rewrites (after the phrasing reader's weights change)."""
         self._rewritten.clear()
 
-    def encode_instructions(self, texts: list[str], grad: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+    def encode_instructions(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
         """(B, L, D) the token states the planner reads and (B, L) mask: the encoder's states of the texts, or
-        with a phrasing reader, its rewrite of them into the world's canonical phrasing (``grad``: computed
-        anew, with gradients to the reader, instead of from the cache)."""
+        with a phrasing reader, of the canonical phrasing it writes for them."""
         if self.phrasing_reader is None:
             return self.embed_instructions(texts)
-        if grad:
-            return self._read_phrasings(texts)
-        return self._padded(self.rewrite_phrasings(texts))
-
-    def _read_phrasings(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        """The phrasing reader run on the texts' encoder states: (B, L_out, D) and (B, L_out) mask."""
-        tokens, mask = self.embed_instructions(texts)
-        ids, counts = self.sentence_ids(texts)
-        reader = self.phrasing_reader
-        return reader(tokens.to(reader.device, reader.dtype), ids[:, : tokens.shape[1]].to(reader.device),
-                      mask.to(reader.device), counts.to(reader.device))
+        return self.embed_instructions(self.read_phrasings(texts))
 
     def fit_token_mean(self, instructions: list[str]) -> None:
         """``model.token_center``: the mean token over the distinct training instructions."""

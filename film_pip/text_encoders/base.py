@@ -46,6 +46,23 @@ class TextEncoder(ABC):
         raise NotImplementedError(f"the {self.name} encoder does not give token offsets "
                                   "(train.reader_pretrain_steps needs them)")
 
+    def word_pieces(self, texts: list[str]) -> list[list[int]]:
+        """The tokenizer's ids of each text's word pieces, special tokens left out (what a phrasing
+        reader writes)."""
+        tokenizer = self._tokenizer("word pieces")
+        return [list(ids) for ids in tokenizer(list(texts), add_special_tokens=False)["input_ids"]]
+
+    def text_of(self, ids: list[int]) -> str:
+        """The text that word piece ids spell (``word_pieces``' inverse, up to case and spacing)."""
+        return self._tokenizer("text from word pieces").decode(ids, skip_special_tokens=True).strip()
+
+    def _tokenizer(self, what: str):
+        tokenizer = getattr(self, "tokenizer", None)
+        if tokenizer is None:
+            raise NotImplementedError(f"the {self.name} encoder has no tokenizer to give {what} "
+                                      "(model.phrasing_reader_layers needs one)")
+        return tokenizer
+
     def embed_labels(self, names: list[str]) -> torch.Tensor:
         missing = [n for n in dict.fromkeys(names) if n not in self._label_cache]
         if missing:
