@@ -53,8 +53,7 @@ def main() -> None:
     out = proc.stdout + proc.stderr
     rows = statistics(out)
     result = {"scale": args.scale, "inputs": sum(r["passing"] + r["failing"] for r in rows.values()),
-              "failing": sum(r["failing"] for r in rows.values()), "tracebacks": out.count("Traceback"),
-              "pytest_exit_code": proc.returncode, "properties": rows, "wall_seconds": round(wall, 1),
+              "failing": sum(r["failing"] for r in rows.values()), "pytest_exit_code": proc.returncode, "properties": rows, "wall_seconds": round(wall, 1),
               "command": invocation(), "machine": machine(), "date": time.strftime("%Y-%m-%d")}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "fuzz-inputs.json").write_text(json.dumps(result, indent=2))

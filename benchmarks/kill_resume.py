@@ -30,11 +30,12 @@ import yaml
 from compile_bench import RESULTS, invocation, machine
 
 ROOT = Path(__file__).resolve().parent.parent
-TIMED = ("seconds", "_ms", "wall", "timing")
+def _timed(key: str) -> bool:
+    return "seconds" in key or "wall" in key or key.endswith("_ms") or key.startswith("ms_")
 
 
 def _untimed(row: dict) -> dict:
-    return {k: (_untimed(v) if isinstance(v, dict) else v) for k, v in row.items() if not any(t in k for t in TIMED)}
+    return {k: (_untimed(v) if isinstance(v, dict) else v) for k, v in row.items() if not _timed(k)}
 
 
 def _run(cmd: list[str], kill_after: float | None) -> tuple[bool, float]:
@@ -72,20 +73,27 @@ def _compare(clean: Path, killed: Path) -> dict:
             "different": sum(1 for r in b if r["id"] in by_id and _untimed(r) != by_id[r["id"]])}
 
 
+def _count(path: Path) -> int:
+    return len(path.read_bytes().splitlines()) if path.is_file() else 0
+
+
 def _killed_runs(first: list[str], resume: list[str], begun, finished, kills: int, window: tuple[float, float],
-                 rng: random.Random) -> dict:
+                 rng: random.Random, written: Path) -> dict:
     """Kills the job at a uniform moment of ``window`` seconds after each start, until ``kills`` kills have
-    landed or a start finished first; then runs it to the end. ``begun()``: whether to resume."""
-    moments = []
+    landed or a start finished first; then runs it to the end. ``begun()``: whether to resume. A kill
+    "mid-work" came after the attempt had added lines to ``written``."""
+    moments, mid_work = [], 0
     while len(moments) < kills:
         moment = rng.uniform(*window)
+        before = _count(written)
         killed, _ = _run(resume if begun() else first, moment)
         if not killed:
             break
         moments.append(round(moment, 2))
+        mid_work += _count(written) > before
     if not finished():
         _run(resume if begun() else first, None)
-    return {"kills": len(moments), "kill_moments_s": moments}
+    return {"kills": len(moments), "kills_mid_work": mid_work, "kill_moments_s": moments}
 
 
 def eval_job(work: Path, kills: int, rng: random.Random, n: int) -> dict:
@@ -96,7 +104,8 @@ def eval_job(work: Path, kills: int, rng: random.Random, n: int) -> dict:
     base = ["film-pip", "eval", "configs/compile-mo1g.yaml", "planner.type=fmm", "--episodes", str(eps), "--quiet"]
     _, seconds = _run(base + ["--output", str(work / "clean.jsonl")], None)
     cmd = base + ["--output", str(work / "k.jsonl")]
-    result = _killed_runs(cmd, cmd, lambda: True, lambda: False, kills, (0.5, 5.0 + 1.5 * seconds / kills), rng)
+    result = _killed_runs(cmd, cmd, lambda: True, lambda: False, kills, (0.5, 5.0 + 1.5 * seconds / kills), rng,
+                          work / "k.jsonl")
     result.update(clean_seconds=round(seconds, 1), results=_compare(work / "clean.jsonl", work / "k.jsonl"),
                   metrics=_compare(work / "clean.metrics.jsonl", work / "k.metrics.jsonl"))
     clean, killed = (json.loads((work / f).read_text()) for f in ("clean.summary.json", "k.summary.json"))
@@ -108,7 +117,8 @@ def run_job(work: Path, kills: int, rng: random.Random) -> dict:
     base = ["film-pip", "run", "configs/replay-fmm.yaml", "world.gif=false", "--quiet"]
     _, seconds = _run(base + ["--output", str(work / "clean")], None)
     cmd = base + ["--output", str(work / "k")]
-    result = _killed_runs(cmd, cmd, lambda: True, lambda: False, kills, (0.5, 5.0 + 1.5 * seconds / kills), rng)
+    result = _killed_runs(cmd, cmd, lambda: True, lambda: False, kills, (0.5, 5.0 + 1.5 * seconds / kills), rng,
+                          work / "k" / "results.jsonl")
     result.update(clean_seconds=round(seconds, 1), results=_compare(work / "clean" / "results.jsonl",
                                                                     work / "k" / "results.jsonl"))
     return result
@@ -141,7 +151,8 @@ def train_job(work: Path, kills: int, rng: random.Random) -> dict:
     _, seconds = _run(["film-pip", "train", str(clean_cfg)], None)
     first, resume = ["film-pip", "train", str(k_cfg)], ["film-pip", "train", str(k_cfg), "--resume"]
     result = _killed_runs(first, resume, lambda: any((work / "k").glob("checkpoint-*")),
-                          lambda: (work / "k" / "final").is_dir(), kills, (2.0, 8.0 + 1.5 * seconds / kills), rng)
+                          lambda: (work / "k" / "final").is_dir(), kills, (2.0, 8.0 + 1.5 * seconds / kills), rng,
+                          work / "k" / "log.jsonl")
     steps = [r["step"] for r in _lines(work / "k" / "log.jsonl")[0] if "step" in r and "loss" in r]
     clean_steps = [r["step"] for r in _lines(work / "clean" / "log.jsonl")[0] if "step" in r and "loss" in r]
     return {**result, "clean_seconds": round(seconds, 1), "log_steps": len(steps), "expected_steps": len(clean_steps),
@@ -152,12 +163,14 @@ def train_job(work: Path, kills: int, rng: random.Random) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kills", type=int, default=20)
-    ap.add_argument("--episodes", type=int, default=1000, help="CompILE episodes for the eval job")
+    ap.add_argument("--episodes", type=int, default=10000, help="CompILE episodes for the eval job")
     ap.add_argument("--seed", type=int, default=0, help="of the kill moments")
     ap.add_argument("--jobs", nargs="*", default=["eval", "run", "train"])
     args = ap.parse_args()
     rng = random.Random(args.seed)
-    result = {"command": invocation(), "machine": machine(), "date": time.strftime("%Y-%m-%d"), "jobs": {}}
+    previous = RESULTS / "kill-resume.json"
+    jobs = json.loads(previous.read_text())["jobs"] if previous.is_file() else {}  # a rerun of some jobs keeps the rest
+    result = {"command": invocation(), "machine": machine(), "date": time.strftime("%Y-%m-%d"), "jobs": jobs}
     with tempfile.TemporaryDirectory() as tmp:
         for job in args.jobs:
             work = Path(tmp) / job
@@ -167,6 +180,7 @@ def main() -> None:
                        "run": lambda: run_job(work, args.kills, rng),
                        "train": lambda: train_job(work, args.kills, rng)}[job]()
             figures["wall_seconds"] = round(time.perf_counter() - started, 1)
+            figures["command"] = invocation()
             result["jobs"][job] = figures
             print(job, json.dumps(figures))
             RESULTS.mkdir(parents=True, exist_ok=True)

@@ -298,7 +298,8 @@ def fuzz_table() -> list[str]:
            "error line; no traceback.", "",
            "| property | generated inputs | failing |", "|---|---|---|"]
     out += [f"| {name} | {r['passing'] + r['failing']:,} | {r['failing']} |" for name, r in fz["properties"].items()]
-    out += ["", f"Tracebacks: {fz['tracebacks']} · pytest exit code {fz['pytest_exit_code']}.", ""]
+    out += ["", f"A failing input is one that broke its property (a traceback among them) · pytest exit code "
+            f"{fz['pytest_exit_code']}.", ""]
     return out
 
 
@@ -306,23 +307,25 @@ def kill_table() -> list[str]:
     kr = _load("kill-resume")
     if not kr:
         return []
-    out = ["## kill -9 and rerun", "",
-           f"Command: `{kr['command']}` · machine: {kr['machine']} · {kr['date']}", "",
+    out = ["## kill -9 and rerun", "", f"Machine: {kr['machine']} · {kr['date']}", "",
            "Each job ran once cleanly, then into a fresh folder killed (SIGKILL) at random moments and rerun "
            "(`--resume` for training) until it finished; the files are compared with the clean run's, timing "
            "fields aside.", "",
-           "| job | kills | lines / expected | lost | duplicated | corrupted | differ from clean | other |",
+           "A kill is \"mid-work\" when the attempt it ended had already written lines; the others fell in "
+           "start-up.", "",
+           "| job | kills (mid-work) | lines / expected | lost | duplicated | corrupted | differ from clean | other |",
            "|---|---|---|---|---|---|---|---|"]
     for job, r in kr["jobs"].items():
         if job == "train":
-            out.append(f"| train | {r['kills']} | {r['log_steps']} / {r['expected_steps']} log steps | "
+            out.append(f"| train | {r['kills']} ({r.get('kills_mid_work', '?')}) | {r['log_steps']} / {r['expected_steps']} log steps | "
                        f"{r['lost_steps']} | {r['duplicated_steps']} | – | – | final weights identical: "
                        f"{r['final_weights_identical']} |")
             continue
         res = r["results"]
         other = f"summary equal: {r['summary_equal']}" if "summary_equal" in r else ""
-        out.append(f"| {job} | {r['kills']} | {res['lines']} / {res['expected']} | {res['lost']} | "
+        out.append(f"| {job} | {r['kills']} ({r.get('kills_mid_work', '?')}) | {res['lines']} / {res['expected']} | {res['lost']} | "
                    f"{res['duplicated']} | {res['corrupted']} | {res['different']} | {other} |")
+    out += [""] + [f"- {job}: `{r.get('command', kr['command'])}`, {r['wall_seconds']:.0f} s" for job, r in kr["jobs"].items()]
     return out + [""]
 
 

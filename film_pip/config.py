@@ -390,6 +390,11 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         seen: dict = {}
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=deep)
+            try:
+                hash(key)
+            except TypeError:
+                raise ConfigError(f"{self.name}:{key_node.start_mark.line + 1}: a key must be a plain name, not "
+                                  f"a {type(key).__name__}") from None
             if key in seen:
                 raise ConfigError(f"{self.name}:{key_node.start_mark.line + 1}: key {key!r} given twice in one "
                                   f"section (first at line {seen[key]})")

@@ -91,6 +91,10 @@ def test_a_key_given_twice_names_its_file_and_lines(tmp_path):
     p.write_text("base: " + str(CONFIGS_DIR / "compile-mo1g.yaml") + "\ntrain:\n  max_steps: 3\n  max_steps: 4\n")
     with pytest.raises(ConfigError, match=r"c\.yaml:4: key 'max_steps' given twice"):
         load_config(p)
+    # found by the fuzz benchmark: a '?' byte made a mapping a key, and a TypeError came out
+    p.write_text("world:\n  type: compile\n? {a: 1}\n: 3\n")
+    with pytest.raises(ConfigError, match=r"c\.yaml:3: a key must be a plain name, not a dict"):
+        load_config(p)
 
 
 def test_a_base_section_of_another_type_is_replaced_not_merged(tmp_path):
