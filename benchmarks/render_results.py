@@ -39,15 +39,18 @@ def _fmt(v, digits=2):
 
 
 def quality_table(rows: dict, paper: dict | None = None) -> list[str]:
-    out = ["| row | executed SR | SR (coverage) | GD | path prec. | path rec. | path F1 | collisions | psi repairs "
-           "| denoiser calls / ep. | planning s / ep. | paper SR / GD / prec. / rec. / F1 |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    # refused moves: route moves into known obstacles that the on-the-fly loop refused and replanned
+    # ("–": a row run before they were counted)
+    out = ["| row | executed SR | SR (coverage) | GD | path prec. | path rec. | path F1 | collisions | refused moves "
+           "| psi repairs | denoiser calls / ep. | planning s / ep. | paper SR / GD / prec. / rec. / F1 |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
         ref = (paper or {}).get(PAPER_NAME.get(name, name.split(",")[0]))
         ref_s = " / ".join(_fmt(x) for x in ref) if ref else ""
         out.append(f"| {name} | {_fmt(r['executed_sr'])} | {_fmt(r['coverage_sr'])} | {_fmt(r['gd'])} | "
                    f"{_fmt(r['path_precision'])} | {_fmt(r['path_recall'])} | {_fmt(r['path_f1'])} | "
-                   f"{r['collisions']} | {r['psi_repairs']} | {_fmt(r['denoiser_calls_mean'], 1)} | "
+                   f"{r['collisions']} | {r.get('refused_moves', '–')} | {r['psi_repairs']} | "
+                   f"{_fmt(r['denoiser_calls_mean'], 1)} | "
                    f"{_fmt(r['planning_seconds_mean'], 3)} | {ref_s} |")
     return out
 
@@ -132,12 +135,12 @@ KUKA_CHOSEN_ON = {
                  "confirmed on seeds 800 and 900, which chose nothing (99.25 % multi rearrange)",
     "PIP w/ CI, paper protocol": "the SI row's checkpoint; nothing chosen on paraphrases",
     "PIP w/ CI, grammar + MiniLM": "builtin:kuka-language: kuka-si-ft3 behind the phrasing reader, which writes "
-                                   "the canonical phrasing; the reader's design chosen on the templates and dev "
-                                   "paraphrases at seeds 10011 / 10700 (learning curve) and on fresh multi-stack "
-                                   "templates at seed 4242; the switch to written word pieces followed a "
-                                   "diagnosis that also read which seed-500 episodes the earlier reader failed "
-                                   "(no setting tuned on them); the dev choice set at seed 700 run once after; "
-                                   "never on the CI sentences",
+                                   "the canonical sentence of each sentence; the reader's design chosen on the "
+                                   "templates and dev paraphrases at seeds 10011 / 10700 (learning curve), on "
+                                   "fresh multi-stack templates at seed 4242 (word pieces, not states) and on "
+                                   "the dev choice set at seed 700 (a sentence at a time); the switch to word "
+                                   "pieces followed a diagnosis that also read which seed-500 episodes the "
+                                   "states reader failed (no setting tuned on them); never on the CI sentences",
     "PIP w/ SI, grammar + MiniLM": "the grammar row's checkpoint",
     "expert": "no settings",
     "PIP, dev paraphrases (choice set)": "the choice set itself: not a reported figure",

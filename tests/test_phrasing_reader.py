@@ -27,6 +27,7 @@ def test_untrained_reader_refuses_and_each_sentence_is_written_alone(minilm_enco
     both, first, second = pipe.read_phrasings(["Put red on blue. Then green onto yellow, please.",
                                                "Put red on blue.", "Then green onto yellow, please."])
     assert both == f"{first} {second}" and set(minilm_encoder.word_pieces([both])[0]) <= set(words)
+    assert pipe.read_phrasings([""]) == [""]  # the unconditional instruction stays empty
     assert len(minilm_encoder.word_pieces([first])[0]) == 9
     tokens, mask = pipe.encode_instructions(["Put red on blue. Then green onto yellow, please."])
     assert torch.equal(tokens, pipe.embed_instructions([both])[0])

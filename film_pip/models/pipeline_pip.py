@@ -187,15 +187,17 @@ class PIPPipeline:
     @torch.no_grad()
     def read_phrasings(self, texts: list[str]) -> list[str]:
         """The canonical phrasing the phrasing reader writes for each text: each sentence (one constraint)
-        is read alone and the written sentences are joined; cached per distinct sentence."""
-        missing = [s for s in dict.fromkeys(s for t in texts for s in split_sentences(t)) if s not in self._rewritten]
+        is read alone and the written sentences are joined; cached per distinct sentence. The empty
+        instruction (classifier-free guidance's unconditional one) stays empty."""
+        missing = [s for s in dict.fromkeys(s for t in texts if t.strip() for s in split_sentences(t))
+                   if s not in self._rewritten]
         reader = self.phrasing_reader
         for start in range(0, len(missing), 256):
             chunk = missing[start: start + 256]
             tokens, mask = self.embed_instructions(chunk)
             for s, w in zip(chunk, reader.write(tokens.to(reader.device, reader.dtype), mask.to(reader.device))):
                 self._rewritten[s] = self.text_encoder.text_of(w)
-        return [" ".join(self._rewritten[s] for s in split_sentences(t)) for t in texts]
+        return [" ".join(self._rewritten[s] for s in split_sentences(t)) if t.strip() else t for t in texts]
 
     def forget_rewrites(self) -> None:
         """Drop the cached rewrites (after the phrasing reader's weights change)."""
