@@ -29,15 +29,9 @@ from pathlib import Path
 import yaml
 from compile_bench import RESULTS, invocation, machine
 
+from film_pip.episode_files import untimed
+
 ROOT = Path(__file__).resolve().parent.parent
-def _timed(key: str) -> bool:
-    return "seconds" in key or "wall" in key or key.endswith("_ms") or key.startswith("ms_")
-
-
-def _untimed(row: dict) -> dict:
-    return {k: (_untimed(v) if isinstance(v, dict) else v) for k, v in row.items() if not _timed(k)}
-
-
 def _run(cmd: list[str], kill_after: float | None) -> tuple[bool, float]:
     """Runs ``cmd``; with ``kill_after``, SIGKILLs its process group then. (killed, seconds)."""
     started = time.perf_counter()
@@ -67,10 +61,10 @@ def _compare(clean: Path, killed: Path) -> dict:
     a, _ = _lines(clean)
     b, corrupted = _lines(killed)
     ids = [r["id"] for r in b]
-    by_id = {r["id"]: _untimed(r) for r in a}
+    by_id = {r["id"]: untimed(r) for r in a}
     return {"lines": len(b), "expected": len(a), "lost": len(set(by_id) - set(ids)),
             "duplicated": len(ids) - len(set(ids)), "corrupted": corrupted,
-            "different": sum(1 for r in b if r["id"] in by_id and _untimed(r) != by_id[r["id"]])}
+            "different": sum(1 for r in b if r["id"] in by_id and untimed(r) != by_id[r["id"]])}
 
 
 def _count(path: Path) -> int:
@@ -109,7 +103,7 @@ def eval_job(work: Path, kills: int, rng: random.Random, n: int) -> dict:
     result.update(clean_seconds=round(seconds, 1), results=_compare(work / "clean.jsonl", work / "k.jsonl"),
                   metrics=_compare(work / "clean.metrics.jsonl", work / "k.metrics.jsonl"))
     clean, killed = (json.loads((work / f).read_text()) for f in ("clean.summary.json", "k.summary.json"))
-    result["summary_equal"] = _untimed(clean) == _untimed(killed)
+    result["summary_equal"] = untimed(clean) == untimed(killed)
     return result
 
 

@@ -213,9 +213,9 @@ class PIPModelSection(StrictModel):
     text_reader_width: int = Field(128, ge=8, description="width of the text reader's tokens (the UNet's cross-attention width)")
     text_reader_heads: int = Field(4, ge=1)
     phrasing_reader_layers: int = Field(
-        0, ge=0, description="a trained reader that rewrites any phrasing's token states into those of the "
-        "world's canonical phrasing of the same constraints, which the UNet was trained on "
-        "(train.phrasing_reader_steps; film_pip/models/modeling_phrasing.py); 0 = none")
+        0, ge=0, description="a trained reader that writes, for each sentence said, the world's canonical "
+        "phrasing of the same constraint, which the UNet reads (train.phrasing_reader_steps; "
+        "film_pip/models/modeling_phrasing.py); 0 = none")
     phrasing_reader_width: int = Field(256, ge=8)
     phrasing_reader_heads: int = Field(4, ge=1)
 

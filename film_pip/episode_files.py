@@ -138,6 +138,17 @@ def repair_results(output: str | Path, log=print) -> set[str]:
     return done
 
 
+def is_timing_field(key: str) -> bool:
+    """Whether a result or summary field measures time (``planning_seconds``, ``ms_per_step``, ...): the
+    fields in which two runs of the same command may differ."""
+    return "seconds" in key or "wall" in key or "ms" in key.split("_")
+
+
+def untimed(row: dict) -> dict:
+    """``row`` without its timing fields, at every depth."""
+    return {k: untimed(v) if isinstance(v, dict) else v for k, v in row.items() if not is_timing_field(k)}
+
+
 def write_record(f, row: dict) -> None:
     """One whole line, flushed and fsynced: after a kill the file ends in whole lines, or one cut line
     that ``repair_results`` drops."""

@@ -428,7 +428,6 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     for name, module in pipe.components().items():
         setattr(pipe, name, accelerator.unwrap_model(module))
     ema.copy_to(params)
-    pipe.forget_rewrites()
     pipe.to("cpu")
     pipe.meta["training"] = {"steps": tc.max_steps, "wall_seconds": round(time.perf_counter() - started, 1),
                              "device": str(device), "seed": tc.seed, "states": sum(len(ds) for _, ds in schedule),
@@ -448,7 +447,6 @@ def _eval_ema(pipe: PIPPipeline, ema: EMAModel, params, world: Any, cfg: Experim
 
     ema.store(params)
     ema.copy_to(params)
-    pipe.forget_rewrites()  # the phrasing reader's rewrites were made with other weights
     try:
         for m in pipe.trainable_modules():
             m.eval()
@@ -457,4 +455,3 @@ def _eval_ema(pipe: PIPPipeline, ema: EMAModel, params, world: Any, cfg: Experim
                                 otf=cfg.onthefly)
     finally:
         ema.restore(params)
-        pipe.forget_rewrites()

@@ -8,6 +8,7 @@ import json
 import pytest
 
 from adapters.compile.world import CompileWorld, CompileWorldConfig
+from film_pip.episode_files import untimed
 from film_pip.planners.oracle import OraclePlanner
 
 
@@ -22,10 +23,6 @@ def _alfred():
 def _compile():
     world = CompileWorld(CompileWorldConfig(setting="mo1g", size=(8, 8), max_steps=24))
     return world, OraclePlanner(), world.generate(4, 7)
-
-
-def _untimed(summary: dict) -> dict:
-    return {k: v for k, v in summary.items() if "seconds" not in k and "ms" not in k}
 
 
 @pytest.mark.parametrize("make", [_compile, _alfred], ids=["compile (own loop)", "alfred (shared loop)"])
@@ -43,7 +40,7 @@ def test_a_killed_runs_result_files_are_repaired_and_its_lost_episodes_rerun(tmp
     again = world.evaluate(planner, episodes, output=tmp_path / "r.jsonl", progress=False, log=logs.append)
     # the cut result's metrics line and the result whose metrics never came are both without their pair
     assert any("repaired" in m and "1 cut line" in m and "2 result(s) without their pair" in m for m in logs)
-    assert _untimed(again) == _untimed(clean)
+    assert untimed(again) == untimed(clean)
     rows = [json.loads(line) for line in (tmp_path / "r.jsonl").read_text().splitlines()]
     side = [json.loads(line) for line in (tmp_path / "r.metrics.jsonl").read_text().splitlines()]
     assert sorted(r["id"] for r in rows) == sorted(m["id"] for m in side) == sorted(e.id for e in episodes)

@@ -9,17 +9,12 @@ import pytest
 
 from film_pip import registry
 from film_pip.config import load_config
+from film_pip.episode_files import untimed
 from film_pip.planners import build_planner
-
-TIMED = ("seconds", "_ms")
 
 
 def _untimed(line: str) -> dict:
-    def strip(v):
-        if isinstance(v, dict):
-            return {k: strip(x) for k, x in v.items() if not any(t in k for t in TIMED)}
-        return v
-    return strip(json.loads(line))
+    return untimed(json.loads(line))
 
 
 def _evaluate(config: str, overrides: list[str], n: int, out) -> list[dict]:
