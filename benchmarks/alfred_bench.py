@@ -29,6 +29,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 EPISODES = ROOT / "benchmarks" / "episodes"
 ROWS = {
+    # FILM's own planner, action for action (adapters/film/film_exact.py)
+    "FILM (FMM, exact)": ("configs/alfred-nav-film.yaml", []),
+    # the improved FILM-style planner (adapters/film/fmm_backend.py); RESULTS shows it as
+    # "FILM-style FMM (improved)", and its results files keep this key's name
     "FMM (FILM's exploration)": ("configs/alfred-nav-fmm.yaml", []),
     "FMM + frontier": ("configs/alfred-nav-fmm.yaml", ["planner.exploration=frontier"]),
     "PIP": ("configs/alfred-nav-pip.yaml", []),
@@ -52,9 +56,11 @@ def episode_file(split: str, trajectories: int, seed: int) -> Path:
     return path
 
 
-def run_row(config: str, overrides: list[str], episodes: Path, tag: str, fresh: bool = False) -> dict | None:
+def run_row(config: str, overrides: list[str], episodes: Path, tag: str, fresh: bool = False,
+            workers: int = 1) -> dict | None:
     """One row on one episode file. Results are appended as episodes finish, so a killed run resumes
-    where it stopped; ``fresh`` starts over (after a planner change)."""
+    where it stopped; ``fresh`` starts over (after a planner change); ``workers``: ``film-pip eval
+    --workers N``, the same result file."""
     cfg = load_config(ROOT / config, overrides)
     try:
         planner = build_planner(cfg.planner)
@@ -68,7 +74,13 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str, fresh: 
             out.with_name(tag + suffix).unlink(missing_ok=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    summary = world.evaluate(planner, world.read(episodes), output=out, progress=True)
+    if workers > 1:
+        from film_pip.sharded_eval import evaluate_sharded
+
+        summary = evaluate_sharded(str(ROOT / config), overrides, str(episodes), out, workers, planner=planner)
+        summary["workers"] = workers
+    else:
+        summary = world.evaluate(planner, world.read(episodes), output=out, progress=True)
     summary["wall_seconds"] = round(time.perf_counter() - started, 1)
     summary["machine"] = machine()  # rows of one table may come from different runs and machines
     summary["command"] = (f"film-pip eval {config} {' '.join(overrides)} --episodes {episodes.relative_to(ROOT)} "
@@ -86,7 +98,8 @@ def table1(args) -> None:
                     continue
                 name = re.sub(r"[^a-z0-9]", "", row.split(" (")[0].replace("-", "minus").replace("+", "plus").lower())
                 tag = f"alfred-{split}-t{args.trajectories or 'all'}-{obs}-{name}"
-                result = run_row(config, overrides + [f"world.observability={obs}"] + args.overrides, eps, tag, args.fresh)
+                result = run_row(config, overrides + [f"world.observability={obs}"] + args.overrides, eps, tag, args.fresh,
+                                 args.workers)
                 if result is not None:
                     save_row(args, f"{split}, {obs}", row, result)
 
@@ -155,6 +168,7 @@ def main() -> None:
     s.add_argument("--observability", nargs="*", default=["partial", "full"])
     s.add_argument("--rows", nargs="*", default=None)
     s.add_argument("--fresh", action="store_true", help="discard a row's earlier results instead of resuming")
+    s.add_argument("--workers", type=int, default=1, help="episodes in N processes (film-pip eval --workers N)")
     s.add_argument("overrides", nargs="*", default=[])
     s = sub.add_parser("timing")
     s.add_argument("--split", default="valid_unseen")

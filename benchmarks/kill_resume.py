@@ -3,6 +3,7 @@
     python benchmarks/kill_resume.py --kills 20
 
 - eval: ``film-pip eval`` of FMM over fresh CompILE episodes;
+- eval-workers: the same with ``--workers 2`` (its clean run is one process);
 - run: ``film-pip run configs/replay-fmm.yaml`` over the bundled recordings;
 - train: ``film-pip train`` of a tiny PIP planner that checkpoints every few steps.
 
@@ -90,14 +91,15 @@ def _killed_runs(first: list[str], resume: list[str], begun, finished, kills: in
     return {"kills": len(moments), "kills_mid_work": mid_work, "kill_moments_s": moments}
 
 
-def eval_job(work: Path, kills: int, rng: random.Random, n: int) -> dict:
+def eval_job(work: Path, kills: int, rng: random.Random, n: int, extra: tuple[str, ...] = ()) -> dict:
+    """``extra``: ``--workers 2`` for the sharded evaluation, whose clean run is one process."""
     eps = work / "episodes.jsonl"
     out = subprocess.run(["film-pip", "episodes", "compile", "--setting", "mo1g", "--n", str(n), "--seed", "17"],
                          cwd=ROOT, capture_output=True, text=True, check=True).stdout
     eps.write_text(out)
     base = ["film-pip", "eval", "configs/compile-mo1g.yaml", "planner.type=fmm", "--episodes", str(eps), "--quiet"]
     _, seconds = _run(base + ["--output", str(work / "clean.jsonl")], None)
-    cmd = base + ["--output", str(work / "k.jsonl")]
+    cmd = base + ["--output", str(work / "k.jsonl"), *extra]
     result = _killed_runs(cmd, cmd, lambda: True, lambda: False, kills, (0.5, 5.0 + 1.5 * seconds / kills), rng,
                           work / "k.jsonl")
     result.update(clean_seconds=round(seconds, 1), results=_compare(work / "clean.jsonl", work / "k.jsonl"),
@@ -171,6 +173,7 @@ def main() -> None:
             work.mkdir()
             started = time.perf_counter()
             figures = {"eval": lambda: eval_job(work, args.kills, rng, args.episodes),
+                       "eval-workers": lambda: eval_job(work, args.kills, rng, args.episodes, ("--workers", "2")),
                        "run": lambda: run_job(work, args.kills, rng),
                        "train": lambda: train_job(work, args.kills, rng)}[job]()
             figures["wall_seconds"] = round(time.perf_counter() - started, 1)

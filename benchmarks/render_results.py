@@ -85,9 +85,13 @@ def _provenance(data: dict) -> str:
     return f"Commands: {runs} · machine: {data['machine']} · {data['date']}"
 
 
+# the improved FILM-style planner keeps its benchmark key (--rows "FMM (FILM's exploration)") and file names
+ALFRED_LABELS = {"FMM (FILM's exploration)": "FILM-style FMM (improved; `--rows \"FMM (FILM's exploration)\"`)"}
+
+
 def alfred_table() -> list[str]:
     out = []
-    order = ["FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP - g", "expert"]
+    order = ["FILM (FMM, exact)", "FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP - g", "expert"]
     files = sorted(RESULTS.glob("table1-alfred-t*.json"), key=lambda p: int(p.stem.rsplit("-t", 1)[1])
                    if p.stem.rsplit("-t", 1)[1].isdigit() else 10**9)
     for path in files:
@@ -110,7 +114,7 @@ def alfred_table() -> list[str]:
             out += [f"**{setting}**", "", "| row | episodes | SR | PLW-SR | task SR | GC | PLW-GC | collisions | "
                     "psi repairs | planning ms / step |", "|---|---|---|---|---|---|---|---|---|---|"]
             for name, r in rows.items():
-                out.append(f"| {name} | {r['episodes']} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | "
+                out.append(f"| {ALFRED_LABELS.get(name, name)} | {r['episodes']} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | "
                            f"{_fmt(r['task_sr'], 1)} | {_fmt(r['gc'], 1)} | {_fmt(r['plw_gc'], 1)} | {r['collisions']} | "
                            f"{r['psi_repairs']} | {_fmt(r['planning_ms_per_step'], 2)} |")
             out += commands(rows) + [""]
@@ -332,6 +336,22 @@ def kill_table() -> list[str]:
     return out + [""]
 
 
+def film_reference_table() -> list[str]:
+    fr = _load("film-reference")
+    if not fr:
+        return []
+    out = ["## FILM's planner, action for action (issue 32)", "",
+           f"Command: `{fr['command']}` · machine: {fr['machine']} · {fr['date']}", "",
+           f"Each of the scenarios of `{fr['scenarios_file']}` (recorded from FILM's own `_plan` / `_get_stg` / "
+           "`FMMPlanner`) replayed through its recorded poses; nothing is chosen on them, they only check. "
+           "Per-scenario agreement is in `benchmarks/results/film-reference.json`.", "",
+           "| planner | steps | steps with FILM's action | whole episodes matching | ms / step |", "|---|---|---|---|---|"]
+    for name, r in fr["planners"].items():
+        out.append(f"| `{name}` | {r['steps']} | {r['steps_agreeing_pct']:.1f} % | {r['episodes_matching']} / "
+                   f"{r['episodes']} | {r['ms_per_step']:.1f} |")
+    return out + [""]
+
+
 def main() -> None:
     lines = ["# film-pip benchmark results", "",
              "Every figure below comes from `benchmarks/` scripts; each section names its command and machine.",
@@ -376,6 +396,7 @@ def main() -> None:
                          f"{r.get('ratio_to_fmm_batch1', r.get('ratio_to_fmm')):.1f} | "
                          f"{_fmt(r.get('plans_per_s_batch64'), 1)} |")
         lines.append("")
+    lines += film_reference_table()
     lines += alfred_table()
     lines += kuka_table()
     lines += replica_tables()

@@ -1,4 +1,6 @@
-# ALFRED navigation at map level (docs/worlds.md) with FILM's Fast Marching planner in the FILM slot.
+# ALFRED navigation at map level (docs/worlds.md) with the improved FILM-style Fast Marching planner
+# (adapters/film/fmm_backend.py: Table 1's "FILM-style FMM (improved)" row) in the FILM slot; FILM's own planner,
+# exactly, is configs/alfred-nav-film.yaml.
 # world.observability=full switches to the fully observed map; planner.exploration=frontier is FMM + frontier.
 world:
   type: alfred_nav

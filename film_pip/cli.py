@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -57,17 +58,11 @@ def _claim(output, cfg: ExperimentConfig, episodes: str | None = None, overwrite
 
 
 def _planner(cfg: ExperimentConfig):
-    from film_pip.planners import build_planner
+    from film_pip.sharded_eval import EvalPlannerError, planner_for_eval
 
-    planner_cfg = cfg.planner
-    if cfg.eval.seed is not None:
-        if "seed" not in type(planner_cfg).model_fields:
-            raise click.ClickException(f"eval.seed: the {planner_cfg.type} planner draws nothing at random; "
-                                       "leave eval.seed out")
-        planner_cfg = planner_cfg.model_copy(update={"seed": cfg.eval.seed})
     try:
-        return build_planner(planner_cfg)
-    except FileNotFoundError as err:
+        return planner_for_eval(cfg)
+    except EvalPlannerError as err:
         raise click.ClickException(str(err)) from None
 
 
@@ -121,12 +116,21 @@ def main(verbose: bool) -> None:
 @click.argument("overrides", nargs=-1)
 @click.option("--resume", is_flag=True, help="continue from the run folder's latest checkpoint")
 @click.option("--overwrite", is_flag=True, help="delete the run already in train.output_dir and start again")
-def train(config: str, overrides: tuple[str, ...], resume: bool, overwrite: bool) -> None:
+@click.option("--num-processes", type=click.IntRange(min=1), default=1, show_default=True,
+              help="train in N processes (torchrun: gloo on CPU, nccl on GPUs), each drawing train.batch_size "
+                   "states from its own shard; see train.lr_scaling")
+def train(config: str, overrides: tuple[str, ...], resume: bool, overwrite: bool, num_processes: int) -> None:
     """Train a PIP planner: film-pip train configs/compile-mo1g.yaml [key=value ...]"""
     from film_pip.training import RunFolderError
     from film_pip.training import train as run_training
 
     cfg = _load(config, overrides)
+    if num_processes > 1 and "WORLD_SIZE" not in os.environ:
+        import subprocess
+
+        cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", f"--nproc_per_node={num_processes}",
+               "-m", "film_pip.cli", "train", config, *overrides] + ["--resume"] * resume + ["--overwrite"] * overwrite
+        sys.exit(subprocess.call(cmd))
     try:
         if resume and overwrite:
             raise click.ClickException("--resume and --overwrite: choose one")
@@ -145,8 +149,13 @@ def train(config: str, overrides: tuple[str, ...], resume: bool, overwrite: bool
 @click.option("--viz", "viz_dir", default=None, help="write a picture of each episode's plan here")
 @click.option("--quiet", is_flag=True, help="no progress bar")
 @click.option("--overwrite", is_flag=True, help="start OUTPUT again instead of resuming it")
+@click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True,
+              help="play the episodes in N processes (chunks of eval.batch_size); one result file, the same lines")
+@click.option("--ray", "ray_address", default=None, metavar="ADDRESS",
+              help="send the chunks to N Ray actors at ADDRESS ('local': a Ray instance on this machine); "
+                   "needs the ray extra")
 def evaluate(config: str, overrides: tuple[str, ...], episodes_file: str, output: str,
-             viz_dir: str | None, quiet: bool, overwrite: bool) -> None:
+             viz_dir: str | None, quiet: bool, overwrite: bool, workers: int, ray_address: str | None) -> None:
     """Run a planner over an episode file and score it."""
     cfg = _load(config, overrides)
     world, planner = _world(cfg), _planner(cfg)
@@ -155,9 +164,19 @@ def evaluate(config: str, overrides: tuple[str, ...], episodes_file: str, output
     if Path(output).resolve() == Path(episodes_file).resolve():
         raise click.ClickException(f"--output {output} is the episode file itself; results go in another file")
     _claim(output, cfg, episodes_file, overwrite)
-    summary = world.evaluate(planner, world.read(episodes_file), cfg.onthefly,
-                             batch_size=cfg.eval.batch_size, output=output,
-                             viz_dir=viz_dir or cfg.eval.viz_dir, progress=not quiet)
+    if workers > 1 or ray_address:
+        from film_pip.sharded_eval import EvalPlannerError, evaluate_sharded
+
+        try:
+            summary = evaluate_sharded(config, list(overrides), episodes_file, output, workers, ray_address,
+                                       viz_dir=viz_dir or cfg.eval.viz_dir, progress=not quiet,
+                                       log=lambda m: click.echo(m, err=True), planner=planner)
+        except EvalPlannerError as err:
+            raise click.ClickException(str(err)) from None
+    else:
+        summary = world.evaluate(planner, world.read(episodes_file), cfg.onthefly,
+                                 batch_size=cfg.eval.batch_size, output=output,
+                                 viz_dir=viz_dir or cfg.eval.viz_dir, progress=not quiet)
     click.echo(json.dumps(_rounded(summary), indent=2))
     if not summary.get("episodes") and summary.get("invalid_lines"):
         raise click.ClickException(f"{episodes_file}: none of its {summary['invalid_lines']} episode lines is a "

@@ -153,6 +153,10 @@ class TrainConfig(StrictModel):
         "on its own data; the steps left up to max_steps train on the config's own world and data")
     num_threads: int | None = None
     mixed_precision: Literal["no", "bf16", "fp16"] = "no"
+    lr_scaling: Literal["linear", "none"] = Field(
+        "linear", description="with N processes (film-pip train --num-processes N, or accelerate launch) each "
+        "draws batch_size states from its own shard of the data, so the effective batch is N x batch_size; "
+        "'linear' multiplies learning_rate by N (Goyal et al. 2017), 'none' keeps it")
 
 
 class PIPModelSection(StrictModel):

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import logging
 import os
-import shutil
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -23,13 +22,13 @@ import torch
 from accelerate import Accelerator
 from diffusers.optimization import get_cosine_schedule_with_warmup
 from diffusers.training_utils import EMAModel
-from safetensors.torch import load_file, save_file
 from tqdm.auto import tqdm
 
 from film_pip import registry
 from film_pip.config import ExperimentConfig, TrainConfig, dump_config, stage_config
 from film_pip.data import PlanDataset
 from film_pip.models.pipeline_pip import UNCONDITIONAL, PIPPipeline, num_parameters
+from film_pip.run_folder import Checkpointer, RunFolderError, refuse_to_overwrite, trim_log  # noqa: F401
 from film_pip.text_encoders import build_text_encoder
 
 logger = logging.getLogger(__name__)
@@ -99,102 +98,6 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
     return (weight * (pred.float() - target) ** 2).mean()
 
 
-def _state_tensors(modules: list[torch.nn.Module]) -> dict[str, torch.Tensor]:
-    return {f"{k}.{name}": v.contiguous() for k, m in enumerate(modules) for name, v in m.state_dict().items()}
-
-
-def _load_state_tensors(modules: list[torch.nn.Module], tensors: dict[str, torch.Tensor]) -> None:
-    for k, m in enumerate(modules):
-        m.load_state_dict({name.split(".", 1)[1]: v for name, v in tensors.items() if name.startswith(f"{k}.")})
-
-
-class RunFolderError(ValueError):
-    """``train.output_dir`` cannot be trained into as asked: it holds a run and ``--resume`` was not given,
-    or no checkpoint of it can be read."""
-
-
-def refuse_to_overwrite(out: Path, resume: bool, overwrite: bool = False, log: Callable = print) -> None:
-    """A run folder with checkpoints or exported weights is never trained over from step 0, unless
-    ``overwrite`` (``--overwrite``) says to delete that run first."""
-    if resume:
-        return
-    held = sorted(p.name for p in out.glob("checkpoint-*")) + (["final"] if (out / "final").is_dir() else [])
-    if held and overwrite:
-        log(f"--overwrite: deleting the run in {out} ({', '.join(held)}, its log)")
-        for name in held:
-            shutil.rmtree(out / name, ignore_errors=True)
-        for name in ("latest", "log.jsonl"):
-            (out / name).unlink(missing_ok=True)
-    elif held:
-        raise RunFolderError(f"train.output_dir={out} already holds a run ({', '.join(held)}): pass --resume to "
-                             "continue it, --overwrite to delete it, or set another train.output_dir")
-
-
-def trim_log(path: Path, step: int) -> None:
-    """After a resume at ``step``: drop the log records of the steps after it, which the resumed run logs
-    again (a kill between two checkpoints would otherwise leave them twice)."""
-    if not path.is_file():
-        return
-    kept = []
-    for line in path.read_text().splitlines(keepends=True):
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            continue  # a line cut by the kill
-        if not line.endswith("\n"):
-            continue
-        at = row.get("step", row.get("eval", {}).get("step") if isinstance(row.get("eval"), dict) else None)
-        if at is None or at <= step:
-            kept.append(line)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("".join(kept))
-    os.replace(tmp, path)
-
-
-class Checkpointer:
-    keep = 2
-
-    def __init__(self, root: Path):
-        self.root = root
-
-    def latest(self) -> Path | None:
-        pointer = self.root / "latest"
-        if not pointer.is_file():
-            return None
-        path = self.root / pointer.read_text().strip()
-        return path if path.is_dir() else None
-
-    def save(self, step: int, modules, optimizer, lr_scheduler, ema: EMAModel, extra: dict) -> None:
-        final = self.root / f"checkpoint-{step}"
-        tmp = self.root / f".checkpoint-{step}.tmp"
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        save_file(_state_tensors(modules), str(tmp / "model.safetensors"))
-        torch.save({"optimizer": optimizer.state_dict(), "lr_scheduler": lr_scheduler.state_dict(),
-                    "ema": ema.state_dict()}, tmp / "trainer_state.pt")
-        (tmp / "state.json").write_text(json.dumps({"step": step, **extra}))
-        shutil.rmtree(final, ignore_errors=True)
-        os.replace(tmp, final)
-        pointer_tmp = self.root / ".latest.tmp"
-        pointer_tmp.write_text(final.name)
-        os.replace(pointer_tmp, self.root / "latest")
-        for old in self.saved()[:-self.keep]:  # the one before stays, in case the newest is ever corrupted
-            shutil.rmtree(old, ignore_errors=True)
-
-    def saved(self) -> list[Path]:
-        """The checkpoint folders, oldest first."""
-        found = [p for p in self.root.glob("checkpoint-*") if p.is_dir() and p.name.split("-")[-1].isdigit()]
-        return sorted(found, key=lambda p: int(p.name.split("-")[-1]))
-
-    def load(self, path: Path, modules, optimizer, lr_scheduler, ema: EMAModel) -> dict:
-        _load_state_tensors(modules, load_file(str(path / "model.safetensors")))
-        state = torch.load(path / "trainer_state.pt", weights_only=True)
-        optimizer.load_state_dict(state["optimizer"])
-        lr_scheduler.load_state_dict(state["lr_scheduler"])
-        ema.load_state_dict(state["ema"])
-        return json.loads((path / "state.json").read_text())
-
-
 def load_or_build_dataset(cfg: ExperimentConfig, world: Any, out: Path, log: Callable,
                           name: str = "dataset") -> PlanDataset:
     """The expert dataset is cached in the run folder (``name``), keyed by the world and data sections."""
@@ -235,6 +138,24 @@ def stage_datasets(cfg: ExperimentConfig, final: PlanDataset, out: Path,
         schedule.append((end, ds))
     schedule.append((cfg.train.max_steps, final))
     return schedule
+
+
+def _average_gradients(params: list[torch.nn.Parameter]) -> None:
+    """The mean gradient over the processes, in one all-reduce of every gradient laid end to end."""
+    import torch.distributed as dist
+
+    grads = [p.grad if p.grad is not None else torch.zeros_like(p) for p in params]
+    flat = torch.cat([g.reshape(-1) for g in grads])
+    dist.all_reduce(flat)
+    flat /= dist.get_world_size()
+    offset = 0
+    for p, g in zip(params, grads):
+        p.grad = flat[offset: offset + g.numel()].view_as(g).clone()
+        offset += g.numel()
+
+
+def _quiet(_: str) -> None:
+    """The log of a process other than the main one."""
 
 
 def init_weights(pipe: PIPPipeline, spec: str, log: Callable[[str], None] = print) -> None:
@@ -297,25 +218,41 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     if tc.num_threads:
         torch.set_num_threads(tc.num_threads)
     torch.manual_seed(tc.seed)
-    out = Path(tc.output_dir)
-    refuse_to_overwrite(out, resume, overwrite, log)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "config.yaml").write_text(dump_config(cfg))
-    world = registry.worlds.get(cfg.world.type)(cfg.world)
-    dataset = load_or_build_dataset(cfg, world, out, log)
-    schedule = stage_datasets(cfg, dataset, out, log)
-
+    # one process, or one of N (torchrun / accelerate launch; gloo on CPU): only the main one writes
     accelerator = Accelerator(mixed_precision=tc.mixed_precision, cpu=not torch.cuda.is_available())
+    main_process, processes, rank = accelerator.is_main_process, accelerator.num_processes, accelerator.process_index
+    if processes > 1 and accelerator.device.type == "cpu":  # the cores shared out, not oversubscribed
+        local = int(os.environ.get("LOCAL_WORLD_SIZE", processes))
+        torch.set_num_threads(max(1, min(tc.num_threads or 10**6, (os.cpu_count() or 1) // local)))
+    if not main_process:
+        log = _quiet
+        progress = False
+    out = Path(tc.output_dir)
+    if main_process:
+        refuse_to_overwrite(out, resume, overwrite, log)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "config.yaml").write_text(dump_config(cfg))
+    accelerator.wait_for_everyone()
+    world = registry.worlds.get(cfg.world.type)(cfg.world)
+    with accelerator.main_process_first():  # the main process builds the cached data set, the others read it
+        dataset = load_or_build_dataset(cfg, world, out, log)
+        schedule = stage_datasets(cfg, dataset, out, log)
+    learning_rate = tc.learning_rate * (processes if tc.lr_scaling == "linear" else 1)
+    if processes > 1:
+        log(f"{processes} processes x batch {tc.batch_size} = effective batch {processes * tc.batch_size}; "
+            f"learning rate {tc.learning_rate:g} -> {learning_rate:g} (train.lr_scaling: {tc.lr_scaling})")
     encoder = build_text_encoder(cfg.text_encoder)
     pipe = PIPPipeline.create(cfg.model, encoder, dataset.vocabulary, dataset.size,
                               meta={"world": cfg.world.model_dump(mode="json"), "run": run_defaults(cfg)})
     if tc.init_from:
         init_weights(pipe, tc.init_from, log)
     instructions = list(dict.fromkeys(t for _, ds in schedule for t in ds.instructions))
-    pipe.embed_instructions(instructions)  # every distinct instruction, once
+    # behind a phrasing reader the UNet reads the canonical phrasings the reader writes, never the
+    # instructions as said (the reader embeds its sentences itself): 20,000 grammar instructions took
+    # 4 of the Kuka language planner's minutes to encode for nothing
+    read = [c for c in dataset.instruction_canonical or [] if c] if pipe.phrasing_reader else []
+    pipe.embed_instructions(read or instructions)  # every distinct instruction, once
     if cfg.model.token_center and pipe.token_mean is None:
-        # behind a phrasing reader the UNet reads the canonical phrasings, so they are what is centred
-        read = [c for c in dataset.instruction_canonical or [] if c] if pipe.phrasing_reader else []
         pipe.fit_token_mean(read or instructions)
     frozen = set(tc.freeze)
     if frozen - set(pipe.components()):
@@ -326,12 +263,14 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     # the phrasing reader writes word pieces, through which no gradient passes: it trains on its own steps
     params = [p for name, m in pipe.components().items() if name not in frozen | {"phrasing_reader"}
               for p in m.parameters()]
-    optimizer = torch.optim.AdamW(params, lr=tc.learning_rate, weight_decay=tc.weight_decay)
+    optimizer = torch.optim.AdamW(params, lr=learning_rate, weight_decay=tc.weight_decay)
     lr_scheduler = get_cosine_schedule_with_warmup(optimizer, tc.warmup_steps, tc.max_steps)
     ema = EMAModel(params, decay=tc.ema_decay)
     optimizer, lr_scheduler = accelerator.prepare(optimizer, lr_scheduler)
     for name, module in pipe.components().items():
-        setattr(pipe, name, accelerator.prepare(module))
+        # with N processes the networks stay as they are (their gradients are averaged after each
+        # backward, _average_gradients), so the pipeline reads their attributes as in one process
+        setattr(pipe, name, accelerator.prepare(module) if processes == 1 else module.to(accelerator.device))
     device = accelerator.device
     ema.to(device)
 
@@ -350,7 +289,8 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
                 continue
             start, wall_before = state["step"], state.get("wall_seconds", 0.0)
             log(f"resumed from {path} at step {start}")
-            trim_log(out / "log.jsonl", start)
+            if main_process:
+                trim_log(out / "log.jsonl", start)
             break
         else:
             raise RunFolderError(f"{out}: no checkpoint can be read ({', '.join(p.name for p in candidates)}); "
@@ -366,8 +306,9 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
                                  progress)
         ema = EMAModel(params, decay=tc.ema_decay)  # the average starts from the pretrained reader
         ema.to(device)
-        with open(out / "log.jsonl", "a") as f:
-            f.write(json.dumps({"reader_pretrain": result}) + "\n")
+        if main_process:
+            with open(out / "log.jsonl", "a") as f:
+                f.write(json.dumps({"reader_pretrain": result}) + "\n")
 
     reader_seconds = None
     if tc.phrasing_reader_steps and start == 0:  # a resumed run has the trained reader in its checkpoint
@@ -378,51 +319,59 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         reader_seconds = result["wall_seconds"]
         ema = EMAModel(params, decay=tc.ema_decay)
         ema.to(device)
-        with open(out / "log.jsonl", "a") as f:
+        with open(out / "log.jsonl", "a") if main_process else open(os.devnull, "w") as f:
             f.write(json.dumps({"phrasing_reader": result}) + "\n")
-            if tc.eval_every:
+            if tc.eval_every and main_process:
                 log(f"phrasing reader trained: evaluating on {tc.eval_episodes} held-out episodes")
                 metrics = _eval_ema(pipe, ema, params, world, cfg)
                 f.write(json.dumps({"eval": {"step": 0, "after": "phrasing_reader", "wall_seconds": reader_seconds,
                                              **metrics}}) + "\n")
                 log("phrasing reader: " + ", ".join(f"{k} {v}" for k, v in metrics.items()))
 
-    log_file = open(out / "log.jsonl", "a")
+    log_file = open(out / "log.jsonl", "a") if main_process else open(os.devnull, "w")
     started = time.perf_counter() - wall_before
     bar = tqdm(range(start, tc.max_steps), initial=start, total=tc.max_steps, desc="train",
                disable=not progress, dynamic_ncols=True)
     for step in bar:
         for m in pipe.trainable_modules():
             m.train()
-        gen = torch.Generator().manual_seed(tc.seed * 1_000_003 + step)
+        gen = torch.Generator().manual_seed((tc.seed * 1_000_003 + step) * processes + rank)
         dataset = next(ds for end, ds in schedule if step < end)
-        idx = torch.randint(0, len(dataset), (tc.batch_size,), generator=gen)
+        # process k of N draws from its own shard of the states (k, k + N, ...); one process, from all
+        shard = max(1, (len(dataset) - rank + processes - 1) // processes)
+        idx = torch.randint(0, shard, (tc.batch_size,), generator=gen) * processes + rank
         with accelerator.autocast():
             loss = diffusion_loss(pipe, dataset, idx, gen, tc.positive_weight, device, t_weights,
                                   regression=True if step < tc.regression_warmup_steps else None,
                                   instruction_dropout=tc.instruction_dropout)
         accelerator.backward(loss)
+        if processes > 1:
+            _average_gradients(params)
         optimizer.step()
         lr_scheduler.step()
         optimizer.zero_grad(set_to_none=True)
         ema.step(params)
         done = step + 1
         if done % tc.log_every == 0 or done == tc.max_steps:
+            if processes > 1:  # every process reaches this step: the mean loss over their batches
+                loss = accelerator.reduce(loss.detach(), reduction="mean")
             record = {"step": done, "loss": round(loss.item(), 6), "lr": lr_scheduler.get_last_lr()[0],
                       "wall_seconds": round(time.perf_counter() - started, 1)}
             log_file.write(json.dumps(record) + "\n")
             log_file.flush()
             bar.set_postfix(loss=f"{loss.item():.4f}")
-        if tc.eval_every and (done % tc.eval_every == 0 or done == tc.max_steps):
+        if main_process and tc.eval_every and (done % tc.eval_every == 0 or done == tc.max_steps):
             log(f"step {done}: evaluating the EMA weights on {tc.eval_episodes} held-out episodes")
             metrics = _eval_ema(pipe, ema, params, world, cfg)
             record = {"step": done, "wall_seconds": round(time.perf_counter() - started, 1), **metrics}
             log_file.write(json.dumps({"eval": record}) + "\n")
             log_file.flush()
             log(f"step {done}: " + ", ".join(f"{k} {v}" for k, v in metrics.items()))
-        if done % tc.checkpoint_every == 0 or done == tc.max_steps:
+        if (done % tc.checkpoint_every == 0 or done == tc.max_steps) and main_process:
             ckpt.save(done, [accelerator.unwrap_model(m) for m in pipe.trainable_modules()], optimizer,
-                      lr_scheduler, ema, {"wall_seconds": time.perf_counter() - started})
+                      lr_scheduler, ema, {"wall_seconds": time.perf_counter() - started, "processes": processes})
+        if processes > 1 and (done % tc.checkpoint_every == 0 or done == tc.max_steps):
+            accelerator.wait_for_everyone()  # no process runs ahead of a checkpoint (or an evaluation)
     log_file.close()
 
     for name, module in pipe.components().items():
@@ -434,10 +383,13 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
                              "stages": [st.steps for st in tc.stages],
                              "phrasing_reader_steps": tc.phrasing_reader_steps,
                              "phrasing_reader_wall_seconds": reader_seconds,
-                             "init_from": tc.init_from}
+                             "init_from": tc.init_from, "processes": processes,
+                             "effective_batch_size": processes * tc.batch_size, "learning_rate": learning_rate}
     final = out / "final"
-    pipe.save_pretrained(final, fp16=True)
-    log(f"saved {final}")
+    if main_process:
+        pipe.save_pretrained(final, fp16=True)
+        log(f"saved {final}")
+    accelerator.wait_for_everyone()
     return final
 
 

@@ -369,3 +369,26 @@ def test_the_success_rule_fails_a_stop_too_far_or_facing_away():
     task.step("RotateLeft")
     task.step("RotateRight")  # at the goal, but never stopped
     assert task.at_goal() and not task.success
+
+
+def test_films_look_around_is_three_steps_ending_in_a_left_turn():
+    """FILM's action 5 (LookDownUpLeft, from ``film_exact`` at a stop short of its goal): look down and up,
+    which move nothing on the map, then RotateLeft; all three count towards the step budget. Played by
+    FILM's own planner through the slot, an episode's actions are the world's action names only."""
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from adapters.film.film_exact import FILMExact
+
+    world = AlfredNavWorld(AlfredNavWorldConfig(observability="full"))
+    episode = world.example_episodes(1)[0]
+    task = world.make_task(episode)
+    start = task.pose
+    task.step("LookDownUpLeft")
+    assert task.actions == ["LookDown", "LookUp", "RotateLeft"] and len(task.poses) == 4
+    assert task.poses[1] == task.poses[2] == start and task.pose == start.turned("RotateLeft")
+    task = world.make_task(episode)
+    task.episode.max_steps = 2
+    task.step("LookDownUpLeft")  # one step left before the turn: only one look fits
+    assert task.actions == ["LookDown", "RotateLeft"] and task.done
+    task, _ = world.play(FILMExact(), world.example_episodes(2)[1])
+    assert set(task.actions) <= {"MoveAhead", "RotateLeft", "RotateRight", "LookDown", "LookUp", "Stop"}
+    assert len(task.poses) == len(task.actions) + 1

@@ -189,3 +189,28 @@ def test_a_resumed_run_logs_each_step_once(tmp_path):
     train(load_config(raw=raw), resume=True, progress=False, log=lambda _: None)
     steps = [json.loads(line)["step"] for line in (run / "log.jsonl").read_text().splitlines()]
     assert steps == [1, 2, 3, 4]
+
+
+def test_the_learning_curve_leaves_the_trained_weights_as_they_are(tmp_path):
+    """Evaluating the EMA weights every few steps draws nothing from the training's generators and puts the
+    weights back: the same run with and without its learning curve ends in the same weights."""
+    from safetensors.torch import load_file
+
+    from film_pip.config import load_config
+    from film_pip.training import train
+
+    weights = []
+    for name, every in (("curve", 2), ("plain", 0)):
+        raw = tiny_config_dict_at(tmp_path / name, eval_every=every, eval_episodes=4)
+        final = train(load_config(raw=raw), progress=False, log=lambda _: None)
+        weights.append({k: v for f in sorted(final.rglob("*.safetensors")) for k, v in load_file(str(f)).items()})
+    curve = [json.loads(line) for line in (tmp_path / "curve" / "run" / "log.jsonl").read_text().splitlines()]
+    assert sum("eval" in r for r in curve) == 2  # steps 2 and 4
+    assert weights[0].keys() == weights[1].keys() and all((weights[0][k] == weights[1][k]).all() for k in weights[0])
+
+
+def tiny_config_dict_at(folder, **train):
+    from tests.conftest import tiny_config_dict
+
+    folder.mkdir(parents=True, exist_ok=True)
+    return tiny_config_dict(folder, **train)

@@ -18,7 +18,8 @@ SUCCESS_HEADING_DEG = 45.0
 
 class AlfredNavTask:
     """The map-level rules (docs/worlds.md): MoveAhead only onto a free cell (else a collision, the agent stays),
-    rotations by 90 degrees, and success = Stop within 1.5 m of the target, facing its quadrant."""
+    rotations by 90 degrees, FILM's LookDownUpLeft as three steps (look down, look up, turn left), and
+    success = Stop within 1.5 m of the target, facing its quadrant."""
 
     def __init__(self, episode: AlfredEpisode, scene: SceneMap, observability: str = "partial",
                  view: CameraView | RayView | None = None):
@@ -88,8 +89,16 @@ class AlfredNavTask:
                 self.collisions += 1
         elif action in ("RotateLeft", "RotateRight"):
             self.pose = self.pose.turned(action)
+        elif action == "LookDownUpLeft":
+            # FILM's look-around at a stop short of its goal: the camera down and up again (which moves
+            # nothing on the map, but each is a step), then a left turn
+            for look in ("LookDown", "LookUp")[: max(0, self.episode.max_steps - self.steps - 1)]:
+                self.actions.append(look)
+                self.poses.append(self.pose)
+            self.pose, action = self.pose.turned("RotateLeft"), "RotateLeft"
         else:
-            raise ValueError(f"unknown action {action!r}; one of MoveAhead, RotateLeft, RotateRight, Stop")
+            raise ValueError(f"unknown action {action!r}; one of MoveAhead, RotateLeft, RotateRight, LookDownUpLeft, "
+                             "Stop")
         self.actions.append(action)
         self.poses.append(self.pose)
         self._look()

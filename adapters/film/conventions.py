@@ -14,7 +14,10 @@ import numpy as np
 from scipy import ndimage
 
 STOP, MOVE_AHEAD, ROTATE_LEFT, ROTATE_RIGHT = 0, 1, 2, 3
-ACTION_NAMES = {STOP: "Stop", MOVE_AHEAD: "MoveAhead", ROTATE_LEFT: "RotateLeft", ROTATE_RIGHT: "RotateRight"}
+# FILM's own planner also answers 5 at a stop short of its goal: look down, look up, turn left
+LOOK_DOWN_UP_LEFT = 5
+ACTION_NAMES = {STOP: "Stop", MOVE_AHEAD: "MoveAhead", ROTATE_LEFT: "RotateLeft", ROTATE_RIGHT: "RotateRight",
+                LOOK_DOWN_UP_LEFT: "LookDownUpLeft"}
 RESOLUTION_CM = 5
 TURN_ANGLE = 90.0
 

@@ -56,6 +56,7 @@ def fmm_distance(traversible: np.ndarray, goal: np.ndarray) -> np.ndarray:
 class FILMFMM:
     """Registered as the ``film_fmm`` planner; it acts on FILM's inputs (see adapters.film.FILMPlanner)."""
 
+    acts_on_film_inputs = True
     config_class = FILMFMMConfig
 
     def __init__(self, config: FILMFMMConfig | None = None, **_: object):

@@ -7,7 +7,8 @@ A FILM user replaces the body of ``_plan`` with one call (see the README)::
     action = self.film_planner.plan(planner_inputs)   # 0 stop, 1 MoveAhead_25, 2 RotateLeft_90, 3 RotateRight_90
 
 The backend is any registered planner:
-- ``film_fmm`` acts on the 240 x 240 maps themselves, as FILM does;
+- ``film_exact`` (FILM's own planner, action for action) and ``film_fmm`` (FILM-style, improved) act on
+  the 240 x 240 maps themselves, as FILM does (a backend with ``acts_on_film_inputs``);
 - a grid planner (``pip``, ``fmm``, ``oracle``) plans on the 48 x 48, 25 cm canvas: FILM's maps are
   pooled x5, the semantic channels become cells labelled with their category names, and the next
   waypoint of the plan is turned into FILM's action by FILM's own turn rule. It replans when the
@@ -32,6 +33,7 @@ from pydantic import BaseModel
 
 from adapters.film.conventions import (MOVE_AHEAD, ROTATE_LEFT, STOP, face_heading, face_then_stop, pose_to_cell,
                                        turn_or_go)
+from adapters.film.film_exact import FILMExact
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.geometry import FILM_CELLS
 from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
@@ -147,7 +149,7 @@ class ArrivalState:
 
 
 class FILMPlanner:
-    def __init__(self, backend: Planner | FILMFMM, search: SearchConfig | None = None,
+    def __init__(self, backend: Planner | FILMFMM | FILMExact, search: SearchConfig | None = None,
                  arrival: ArrivalConfig | None = None):
         self.backend = backend
         self.search = search or SearchConfig()
@@ -166,10 +168,15 @@ class FILMPlanner:
         self.searching = SearchState()
         self.arriving = ArrivalState()
         self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
-        if isinstance(self.backend, FILMFMM):
+        if self.film_native:
             self.backend.reset()
         else:
             self.backend.reset(info)
+
+    @property
+    def film_native(self) -> bool:
+        """The backend plans on FILM's own inputs and answers FILM's action ids."""
+        return bool(getattr(self.backend, "acts_on_film_inputs", False))
 
     @property
     def plan_obj(self) -> Plan | None:
@@ -186,7 +193,7 @@ class FILMPlanner:
         (cell, heading) = pose_to_cell(planner_inputs["pose_pred"])
         if self.episode.instruction_heading is None:
             self.episode.instruction_heading = heading
-        if isinstance(self.backend, FILMFMM):
+        if self.film_native:
             action, _ = self.backend.act(planner_inputs, cell, heading)
         else:
             action = self._grid_step(planner_inputs, cell, heading)
