@@ -1,6 +1,6 @@
-# Kuka with language, one command from scratch (issue 28): a candidate for the shipped language planner,
-# not yet the default (builtin:kuka-language, configs/kuka-language.yaml, stays shipped until this recipe is
-# measured on the reported seeds). Two stages in one run (film_pip/training.py):
+# Kuka with language, one command from scratch (issue 28): a recipe toward the shipped language planner,
+# not yet good enough (builtin:kuka-language, configs/kuka-language.yaml, stays shipped). At 6500 UNet steps it
+# satisfied 99.0 / 99.0 / 92.33 / 91.0 % on the dev paraphrases (seed 700) against 97 % wanted. Two stages in one run (film_pip/training.py):
 #   1. the phrasing reader learns to write, for each sentence said, the canonical sentence of the same
 #      constraint ("Stack X cube on top of Y cube."), from sentences of the instruction grammar
 #      (adapters/kuka/grammar.py, which never says a sentence of an evaluation set) and the templates;
@@ -26,7 +26,8 @@ world:
   eval_instructions: [simple, dev]
 planner:
   type: pip
-  checkpoint: builtin:kuka-language-scratch
+  # what film-pip train configs/kuka-language-scratch.yaml writes; not shipped (NOTES: below target on dev)
+  checkpoint: runs/kuka-language-scratch/final
   num_inference_steps: 5
   scheduler: ddim
 text_encoder:
