@@ -58,7 +58,7 @@ def _claim(output, cfg: ExperimentConfig, episodes: str | None = None, overwrite
 
 
 def _planner(cfg: ExperimentConfig):
-    from film_pip.sharded_eval import EvalPlannerError, planner_for_eval
+    from film_pip.planners import EvalPlannerError, planner_for_eval
 
     try:
         return planner_for_eval(cfg)
@@ -165,7 +165,8 @@ def evaluate(config: str, overrides: tuple[str, ...], episodes_file: str, output
         raise click.ClickException(f"--output {output} is the episode file itself; results go in another file")
     _claim(output, cfg, episodes_file, overwrite)
     if workers > 1 or ray_address:
-        from film_pip.sharded_eval import EvalPlannerError, evaluate_sharded
+        from film_pip.planners import EvalPlannerError
+        from film_pip.sharded_eval import evaluate_sharded
 
         try:
             summary = evaluate_sharded(config, list(overrides), episodes_file, output, workers, ray_address,

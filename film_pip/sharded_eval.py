@@ -23,28 +23,9 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 from film_pip import registry
-from film_pip.config import ExperimentConfig, load_config
+from film_pip.config import load_config
 from film_pip.episode_files import metrics_path, repair_results, set_limits
-
-
-class EvalPlannerError(ValueError):
-    """The config's planner cannot be built for an evaluation (a seed it cannot take, a missing checkpoint)."""
-
-
-def planner_for_eval(cfg: ExperimentConfig):
-    """The config's planner, with ``eval.seed`` (when set) as its seed."""
-    from film_pip.planners import build_planner
-
-    planner_cfg = cfg.planner
-    if cfg.eval.seed is not None:
-        if "seed" not in type(planner_cfg).model_fields:
-            raise EvalPlannerError(f"eval.seed: the {planner_cfg.type} planner draws nothing at random; "
-                                   "leave eval.seed out")
-        planner_cfg = planner_cfg.model_copy(update={"seed": cfg.eval.seed})
-    try:
-        return build_planner(planner_cfg)
-    except FileNotFoundError as err:
-        raise EvalPlannerError(str(err)) from None
+from film_pip.planners import EvalPlannerError, planner_for_eval
 
 
 def chunks(ids: list[str], size: int) -> list[list[str]]:

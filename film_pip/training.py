@@ -154,6 +154,11 @@ def _average_gradients(params: list[torch.nn.Parameter]) -> None:
         offset += g.numel()
 
 
+def _run_log(out: Path, main_process: bool):
+    """The run's ``log.jsonl``, appended to; for a process other than the main one, nowhere."""
+    return open(out / "log.jsonl", "a") if main_process else open(os.devnull, "w")
+
+
 def _quiet(_: str) -> None:
     """The log of a process other than the main one."""
 
@@ -306,9 +311,8 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
                                  progress)
         ema = EMAModel(params, decay=tc.ema_decay)  # the average starts from the pretrained reader
         ema.to(device)
-        if main_process:
-            with open(out / "log.jsonl", "a") as f:
-                f.write(json.dumps({"reader_pretrain": result}) + "\n")
+        with _run_log(out, main_process) as f:
+            f.write(json.dumps({"reader_pretrain": result}) + "\n")
 
     reader_seconds = None
     if tc.phrasing_reader_steps and start == 0:  # a resumed run has the trained reader in its checkpoint
@@ -319,7 +323,7 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         reader_seconds = result["wall_seconds"]
         ema = EMAModel(params, decay=tc.ema_decay)
         ema.to(device)
-        with open(out / "log.jsonl", "a") if main_process else open(os.devnull, "w") as f:
+        with _run_log(out, main_process) as f:
             f.write(json.dumps({"phrasing_reader": result}) + "\n")
             if tc.eval_every and main_process:
                 log(f"phrasing reader trained: evaluating on {tc.eval_episodes} held-out episodes")
@@ -328,7 +332,7 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
                                              **metrics}}) + "\n")
                 log("phrasing reader: " + ", ".join(f"{k} {v}" for k, v in metrics.items()))
 
-    log_file = open(out / "log.jsonl", "a") if main_process else open(os.devnull, "w")
+    log_file = _run_log(out, main_process)
     started = time.perf_counter() - wall_before
     bar = tqdm(range(start, tc.max_steps), initial=start, total=tc.max_steps, desc="train",
                disable=not progress, dynamic_ncols=True)
