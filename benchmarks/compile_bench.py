@@ -75,6 +75,10 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict
     summary = world.evaluate(planner, world.read(episodes), cfg.onthefly, batch_size=cfg.eval.batch_size,
                              output=out, progress=True)
     summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+    if cfg.planner.type in BASELINES.values():  # its training: steps, time, transitions (from the checkpoint)
+        ckpt = Path(cfg.planner.checkpoint)
+        meta = json.loads(((ckpt if ckpt.is_absolute() else ROOT / ckpt) / "planner_config.json").read_text())
+        summary["training"] = meta.get("training", {})
     summary["command"] = (f"film-pip eval {config} {' '.join(overrides)} --episodes {episodes.relative_to(ROOT)} "
                           f"--output {tag}.jsonl").replace("  ", " ")
     print(tag, json.dumps({k: summary[k] for k in ("executed_sr", "coverage_sr", "path_f1", "collisions")}))
@@ -96,27 +100,40 @@ def save(name: str, payload: dict) -> None:
 ROWS = {
     "PIP": [],
     # the ablations belong to the recipe before the trail: its canvas and its cheapest-route psi
-    "PIP - o": ["planner.checkpoint=runs/{setting}-no-o/final", "world.mark_visited=false", "planner.psi_follow_paint=false"],
-    "PIP - g": ["planner.checkpoint=runs/{setting}-no-g/final", "world.mark_visited=false", "planner.psi_follow_paint=false"],
+    "PIP - o": ["planner.checkpoint=runs/compile-{setting}-no-o/final", "world.mark_visited=false", "planner.psi_follow_paint=false"],
+    "PIP - g": ["planner.checkpoint=runs/compile-{setting}-no-g/final", "world.mark_visited=false", "planner.psi_follow_paint=false"],
     "FMM": ["planner.type=fmm"],
     "oracle": ["planner.type=oracle"],
 }
+# the offline-RL baselines (issue 33): each has its own config, configs/<baseline>-<setting>.yaml; the
+# "paper" size is trained by the same config with planner.size=paper into runs/<baseline>-<setting>-paper
+BASELINES = {"BC": "bc", "CQL": "cql", "TD3+BC": "td3bc", "IQL": "iql"}
+for _label, _kind in BASELINES.items():
+    ROWS[f"{_label} (strong)"] = {"config": f"configs/{_kind}-{{setting}}.yaml", "overrides": []}
+    ROWS[f"{_label} (paper)"] = {"config": f"configs/{_kind}-{{setting}}.yaml", "overrides": [
+        "planner.size=paper", f"planner.checkpoint=runs/{_kind}-{{setting}}-paper/final"]}
 
 
 def table2(args) -> None:
     config = f"configs/compile-{args.setting}.yaml"
     eps = episode_file(args.setting, args.n)
     rows = {}
-    for name, overrides in ROWS.items():
+    for name, row in ROWS.items():
         if args.rows and name not in args.rows:
             continue
-        overrides = [o.format(setting=f"compile-{args.setting}") for o in overrides]
+        row_config, overrides = config, row
+        if isinstance(row, dict):  # a baseline with its own config
+            row_config, overrides = row["config"].format(setting=args.setting), row["overrides"]
+        overrides = [o.format(setting=args.setting) for o in overrides]
         ckpt = next((o.split("=", 1)[1] for o in overrides if o.startswith("planner.checkpoint=")), None)
-        if ckpt and not (ROOT / ckpt / "planner_config.json").is_file():
+        if ckpt is None and isinstance(row, dict):
+            ckpt = load_config(ROOT / row_config).planner.checkpoint
+        if ckpt and not ckpt.startswith("builtin:") and not (ROOT / ckpt / "planner_config.json").is_file():
             print(f"skipping {name}: no checkpoint at {ckpt}")
             continue
-        tag = f"{args.setting}-" + name.replace(" ", "").replace("-", "minus").lower()
-        rows[name] = run_row(config, overrides + args.overrides, eps, tag)
+        tag = f"{args.setting}-" + name.replace(" ", "").replace("-", "minus").replace("+", "").replace(
+            "(", "-").replace(")", "").lower()
+        rows[name] = run_row(row_config, overrides + args.overrides, eps, tag)
     if not args.rows or "heldout" in args.rows:
         held = episode_file(args.setting, args.n, "heldout")
         rows["PIP (held-out phrasings)"] = run_row(config, args.overrides, held, f"{args.setting}-pip-heldout")

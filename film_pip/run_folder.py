@@ -80,13 +80,21 @@ class Checkpointer:
         return path if path.is_dir() else None
 
     def save(self, step: int, modules, optimizer, lr_scheduler, ema: EMAModel, extra: dict) -> None:
+        def write(folder: Path) -> None:
+            save_file(_state_tensors(modules), str(folder / "model.safetensors"))
+            torch.save({"optimizer": optimizer.state_dict(), "lr_scheduler": lr_scheduler.state_dict(),
+                        "ema": ema.state_dict()}, folder / "trainer_state.pt")
+
+        self.save_with(step, write, extra)
+
+    def save_with(self, step: int, write: Callable[[Path], None], extra: dict) -> None:
+        """``checkpoint-<step>``: ``write(folder)`` fills a side folder, which is renamed into place; then
+        ``latest`` points at it and only the newest ``keep`` stay."""
         final = self.root / f"checkpoint-{step}"
         tmp = self.root / f".checkpoint-{step}.tmp"
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
-        save_file(_state_tensors(modules), str(tmp / "model.safetensors"))
-        torch.save({"optimizer": optimizer.state_dict(), "lr_scheduler": lr_scheduler.state_dict(),
-                    "ema": ema.state_dict()}, tmp / "trainer_state.pt")
+        write(tmp)
         (tmp / "state.json").write_text(json.dumps({"step": step, **extra}))
         shutil.rmtree(final, ignore_errors=True)
         os.replace(tmp, final)

@@ -220,6 +220,11 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         world = registry.worlds.get(cfg.world.type)(cfg.world)
         world.require("train", "train (train.target: world)")
         return world.train(cfg, resume=resume, log=log, progress=progress)
+    planner_cls = registry.planners.get(cfg.planner.type)
+    if getattr(planner_cls, "trained_offline", False):  # the d3rlpy baselines
+        from film_pip.offline_training import train_offline
+
+        return train_offline(cfg, planner_cls, resume=resume, overwrite=overwrite, log=log, progress=progress)
     if tc.num_threads:
         torch.set_num_threads(tc.num_threads)
     torch.manual_seed(tc.seed)

@@ -15,6 +15,7 @@ viz           ``draw_results(results, episodes, out_dir, limit, gif, log)`` (``f
 run           ``run(planner, output, ...)``: recorded episodes (``film-pip run``)
 train         ``train(cfg, resume, log, progress)``: a part of the world (``train.target: world``)
 demo          ``demo(out_dir, n, seed, echo)``: a short show on embedded defaults (``film-pip demo``)
+expert_rollouts ``expert_rollouts(data, log)``: (request, expert move) sequences, the offline-RL data
 ============  =========================================================================
 
 A world also adds its own subcommands (``film-pip episodes <world>``, ``film-pip record``) through
@@ -34,6 +35,7 @@ from pydantic import BaseModel
 CAPABILITIES = {
     "generate": "generate", "training_set": "training_set", "quick_eval": "quick_eval", "plan": "plan_once",
     "viz": "draw_results", "run": "run", "train": "train", "demo": "demo",
+    "expert_rollouts": "expert_rollouts",
 }
 
 
@@ -109,6 +111,9 @@ class World(ABC):
     def run(self, planner, output: str | Path, **options: Any) -> dict:
         self.require("run", "run")
         return {}
+
+    def expert_rollouts(self, data, log: Callable[[str], None] = print) -> Iterator[list]:
+        raise CapabilityError(f"world {self.name!r} exports no expert rollouts")
 
     def train(self, cfg, resume: bool = False, log: Callable[[str], None] = print, progress: bool = True) -> Path:
         self.require("train", "train (train.target: world)")

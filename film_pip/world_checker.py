@@ -79,6 +79,16 @@ def check_world(world: World, n: int = 2) -> list[str]:
             _expect(len(data.vocabulary) > 0 and all(isinstance(v, str) for v in data.vocabulary),
                     "the training set has no label vocabulary")
 
+        def expert_rollouts() -> None:
+            from film_pip.config import DataConfig
+            from film_pip.types import PlanRequest
+
+            rollouts = [r for r in world.expert_rollouts(DataConfig(episodes=n, seed=0), log=lambda _: None) if r]
+            _expect(len(rollouts) > 0, "expert_rollouts gave no rollout")
+            steps = [s for r in rollouts for s in r]
+            _expect(all(isinstance(q, PlanRequest) and isinstance(a, int) for q, a in steps),
+                    "expert_rollouts should give (PlanRequest, int move) pairs")
+
         def plan() -> None:
             picture = tmp / "plan.png"
             out = world.plan_once(world.reference_planner(), episodes[0], picture)
@@ -96,7 +106,7 @@ def check_world(world: World, n: int = 2) -> list[str]:
             attempt("episodes", episodes_round_trip)
         attempt("evaluate", evaluate)
         for capability, check in (("generate", generate), ("training_set", training_set), ("plan", plan),
-                                  ("viz", viz)):
+                                  ("viz", viz), ("expert_rollouts", expert_rollouts)):
             if world.offers(capability):
                 attempt(capability, check)
     if problems:

@@ -11,7 +11,7 @@ from film_pip.world_checker import WorldCheckError, check_world
 
 
 @pytest.mark.parametrize("name, passes", [
-    ("compile", {"episodes", "evaluate", "generate", "training_set", "plan", "viz"}),
+    ("compile", {"episodes", "evaluate", "generate", "training_set", "plan", "viz", "expert_rollouts"}),
     ("kuka", {"episodes", "evaluate", "generate", "training_set", "plan"}),
     ("alfred_nav", {"episodes", "evaluate", "training_set"}),
     ("replica", {"episodes", "evaluate"}),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Literal
+from typing import Iterator, Literal
 
 import numpy as np
 from tqdm.auto import tqdm
@@ -18,6 +18,7 @@ from adapters.compile.task import CompileTask, canvas_specials
 from film_pip.config import DataConfig, OnTheFlyConfig, TypedConfig
 from film_pip.data import DatasetBuilder, PlanDataset
 from film_pip.grid import gaussian_blob, in_grid, move_action, step_cell
+from film_pip.types import PlanRequest
 from film_pip.world import World
 
 
@@ -37,7 +38,8 @@ class CompileWorldConfig(TypedConfig):
 class CompileWorld(World):
     config_class = CompileWorldConfig
     name = "compile"
-    capabilities = frozenset({"generate", "training_set", "quick_eval", "plan", "viz", "demo"})
+    capabilities = frozenset({"generate", "training_set", "quick_eval", "plan", "viz", "demo",
+                              "expert_rollouts"})
 
     @classmethod
     def commands(cls) -> list:
@@ -62,17 +64,20 @@ class CompileWorld(World):
     def vocabulary(self) -> list[str]:
         return canvas_specials(self.config.mark_visited) + list(self.config.vocabulary)
 
+    def _episodes(self, data: DataConfig, log) -> list[Episode]:
+        if not data.episodes_file:
+            return self.generate(data.episodes, data.seed, data.phrasings)
+        episodes = []
+        for item in read_episodes(data.episodes_file):
+            if isinstance(item, EpisodeError):
+                log(f"skipped: {item}")
+            else:
+                episodes.append(item)
+        return episodes
+
     def training_set(self, data: DataConfig, log=print) -> PlanDataset:
         """Expert states: the agent at points along the expert path, the rest of it as target."""
-        if data.episodes_file:
-            episodes = []
-            for item in read_episodes(data.episodes_file):
-                if isinstance(item, EpisodeError):
-                    log(f"skipped: {item}")
-                else:
-                    episodes.append(item)
-        else:
-            episodes = self.generate(data.episodes, data.seed, data.phrasings)
+        episodes = self._episodes(data, log)
         rng = np.random.default_rng(data.seed + 7)
         builder = DatasetBuilder(self.vocabulary())
         for ep in tqdm(episodes, desc="compile states", dynamic_ncols=True, mininterval=2.0):
@@ -80,6 +85,52 @@ class CompileWorld(World):
             for _ in range(data.offpath_states):
                 self.add_offpath_state(builder, ep, rng, data.max_detour)
         return builder.build()
+
+    def expert_rollouts(self, data: DataConfig, log=print) -> Iterator[list[tuple[PlanRequest, int]]]:
+        """The offline-RL export (film_pip/offline_dataset.py): every state of each expert episode with the
+        expert's move, then ``data.offpath_states`` rollouts per episode that start off the path."""
+        rng = np.random.default_rng(data.seed + 7)
+        for ep in tqdm(self._episodes(data, log), desc="compile rollouts", dynamic_ncols=True, mininterval=2.0):
+            task = self.make_task(ep)
+            yield self._rollout(task, task.expert_path())
+            for _ in range(data.offpath_states):
+                task = self.make_task(ep)
+                if self._detour(task, rng, data.max_detour):
+                    route = task.expert_path(start=task.agent,
+                                             via_reference=task.reference_cell not in task.trajectory)
+                    yield self._rollout(task, route)
+
+    @staticmethod
+    def _rollout(task: CompileTask, route: list | None) -> list[tuple[PlanRequest, int]]:
+        steps: list[tuple[PlanRequest, int]] = []
+        if route is None or task.done:
+            return steps
+        for a, b in zip(route, route[1:]):
+            move = move_action(a, b)
+            steps.append((task.plan_request(), move))
+            task.step(move)
+        return steps if task.success else []
+
+    @staticmethod
+    def _detour(task: CompileTask, rng: np.random.Generator, max_detour: int) -> bool:
+        """Walk part of the expert path, then a few random moves that neither collide nor end the episode;
+        False where the path is too short for it."""
+        path = task.expert_path()
+        if path is None or len(path) < 3:
+            return False
+        k = int(rng.integers(0, len(path) - 2))
+        for a, b in zip(path[:k], path[1:k + 1]):
+            task.step(move_action(a, b))
+        for _ in range(int(rng.integers(1, max_detour + 1))):
+            moves = []
+            for a in range(4):
+                nxt = step_cell(task.agent, a)
+                if in_grid(nxt, task.shape) and not task.obstacles[nxt] and nxt != task.target_cell:
+                    moves.append(a)
+            if not moves:
+                break
+            task.step(int(rng.choice(moves)))
+        return True
 
     def add_expert_states(self, builder: DatasetBuilder, ep: Episode, rng: np.random.Generator,
                           states: int) -> None:
@@ -100,21 +151,8 @@ class CompileWorld(World):
                           max_detour: int) -> None:
         """Walk part of the expert path, then a few random moves, and label the expert's route on."""
         task = self.make_task(ep)
-        path = task.expert_path()
-        if path is None or len(path) < 3:
+        if not self._detour(task, rng, max_detour):
             return
-        k = int(rng.integers(0, len(path) - 2))
-        for a, b in zip(path[:k], path[1:k + 1]):
-            task.step(move_action(a, b))
-        for _ in range(int(rng.integers(1, max_detour + 1))):
-            moves = []
-            for a in range(4):
-                nxt = step_cell(task.agent, a)
-                if in_grid(nxt, task.shape) and not task.obstacles[nxt] and nxt != task.target_cell:
-                    moves.append(a)
-            if not moves:
-                break
-            task.step(int(rng.choice(moves)))
         route = task.expert_path(start=task.agent, via_reference=task.reference_cell not in task.trajectory)
         if route is None or task.done:
             return

@@ -1,0 +1,24 @@
+# Table 2's IQL baseline on CompILE MO1G (issue 33): d3rlpy's IQL (a 2-D move direction, decoded to the nearest move) behind the planner slot
+# (film_pip/planners/offline_rl.py), on every state of the expert episodes that PIP's
+# configs/compile-mo1g.yaml draws its states from (same episodes, same seed).
+# The "strong" network is this config's; the paper's appendix size: planner.size=paper.
+# Train: film-pip train configs/iql-mo1g.yaml  (at most 30 min on 2 CPU cores)
+# Evaluate: film-pip eval configs/iql-mo1g.yaml --episodes E.jsonl --output R.jsonl
+base: compile-mo1g.yaml
+planner:
+  type: iql
+  checkpoint: runs/iql-mo1g/final
+  size: strong
+onthefly:
+  # a policy answers one move at a time; a move into a known obstacle is refused, counted, and ends
+  # the episode (a deterministic policy asked again would only say the same)
+  replan_every: 1
+  retries: 0
+train:
+  output_dir: runs/iql-mo1g
+  max_steps: 8000
+  batch_size: 64
+  learning_rate: 0.001
+  num_threads: 2
+  eval_every: 1000
+  eval_episodes: 128

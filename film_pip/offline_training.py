@@ -1,0 +1,114 @@
+"""``film-pip train`` for a planner that d3rlpy trains (film_pip/planners/offline_rl.py).
+
+The run folder is a PIP run's: ``config.yaml``, ``log.jsonl`` (loss rows, then ``eval`` rows of the learning
+curve), ``checkpoint-N`` (d3rlpy's own state file, optimizers included; the newest two kept), ``final``
+(fp16 safetensors). The expert data are d3rlpy's HDF5 file, cached in the folder under the world and data
+sections' key. d3rlpy's ``fit`` runs the updates, ``train.eval_every`` steps at a time; the learning curve
+and the checkpoints come between two calls. A resumed run continues from its newest readable checkpoint;
+its sampling stream is d3rlpy's, reseeded from the step, so it is not the uninterrupted run's bit for bit.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+from film_pip import registry
+from film_pip.config import ExperimentConfig, dump_config
+from film_pip.offline_dataset import expert_dataset, load_dataset, save_dataset
+from film_pip.run_folder import Checkpointer, RunFolderError, refuse_to_overwrite, trim_log
+
+
+def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, log: Callable):
+    key = json.dumps({"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
+                      "continuous": planner_cls.continuous, "step_reward": cfg.planner.step_reward},
+                     sort_keys=True)
+    path, key_file = out / "dataset.h5", out / "dataset.key.json"
+    if path.is_file() and key_file.is_file() and key_file.read_text() == key:
+        return load_dataset(path)
+    started = time.perf_counter()
+    dataset = expert_dataset(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
+                             continuous=planner_cls.continuous, step_reward=cfg.planner.step_reward)
+    save_dataset(dataset, path)
+    key_file.write_text(key)
+    log(f"built {dataset.transition_count} transitions of {len(dataset.episodes)} expert rollouts in "
+        f"{time.perf_counter() - started:.1f}s ({path})")
+    return dataset
+
+
+def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False, overwrite: bool = False,
+                  log: Callable[[str], None] = print, progress: bool = True) -> Path:
+    import d3rlpy
+    import structlog
+    from d3rlpy.logging import NoopAdapterFactory
+
+    from film_pip.planners.offline_rl import networks, save_algorithm
+
+    # d3rlpy logs every fit's dataset and parameters at info level; the run's own log says what matters
+    structlog.configure(wrapper_class=structlog.make_filtering_bound_logger(logging.WARNING))
+    tc = cfg.train
+    out = Path(tc.output_dir)
+    refuse_to_overwrite(out, resume, overwrite, log)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(dump_config(cfg))
+    world = registry.worlds.get(cfg.world.type)(cfg.world)
+    world.require("expert_rollouts", f"train (planner.type={cfg.planner.type})")
+    if tc.num_threads:
+        import torch
+
+        torch.set_num_threads(tc.num_threads)
+    dataset = _dataset(cfg, world, planner_cls, out, log)
+    vocabulary = world.vocabulary()
+    d3rlpy.seed(tc.seed)
+    algo = planner_cls.algorithm_config(cfg.planner, len(vocabulary), tc.batch_size,
+                                        tc.learning_rate).create(device=cfg.planner.device)
+    algo.build_with_dataset(dataset)
+    ckpt = Checkpointer(out)
+    start, wall_before = 0, 0.0
+    if resume and (latest := ckpt.latest()) is not None:
+        for path in [latest] + [p for p in reversed(ckpt.saved()) if p != latest]:
+            try:
+                algo.load_model(str(path / "d3rlpy_state.pt"))
+                state = json.loads((path / "state.json").read_text())
+            except Exception as err:  # noqa: BLE001 - any unreadable file: say which, try the one before
+                log(f"{path}: cannot be read ({type(err).__name__}); trying the checkpoint before it")
+                continue
+            start, wall_before = state["step"], state.get("wall_seconds", 0.0)
+            log(f"resumed from {path} at step {start}")
+            trim_log(out / "log.jsonl", start)
+            break
+        else:
+            raise RunFolderError(f"{out}: no checkpoint can be read; start in another train.output_dir")
+    elif resume:
+        log(f"--resume: no checkpoint in {out} yet; starting at step 0")
+    log(f"{cfg.planner.type} ({cfg.planner.size}): {sum(p.numel() for m in networks(algo).values() for p in m.parameters())} "
+        f"parameters, {dataset.transition_count} transitions, batch {tc.batch_size}, {tc.max_steps} steps")
+    chunk = tc.eval_every or tc.checkpoint_every or tc.max_steps
+    started = time.perf_counter()
+    step = start
+    while step < tc.max_steps:
+        n = min(chunk, tc.max_steps - step)
+        d3rlpy.seed(tc.seed + step)
+        results = algo.fit(dataset, n_steps=n, n_steps_per_epoch=n, logger_adapter=NoopAdapterFactory(),
+                           show_progress=progress, save_interval=10**9)
+        step += n
+        wall = wall_before + time.perf_counter() - started
+        metrics = {k: round(float(v), 6) for k, v in results[-1][1].items()} if results else {}
+        with open(out / "log.jsonl", "a") as f:
+            f.write(json.dumps({"step": step, **metrics, "wall_seconds": round(wall, 1)}) + "\n")
+            if tc.eval_every:
+                planner = planner_cls(cfg.planner, algo=algo, vocabulary=vocabulary)
+                curve = world.quick_eval(planner, tc.eval_episodes, seed=10_000 + cfg.data.seed, otf=cfg.onthefly)
+                f.write(json.dumps({"eval": {"step": step, "wall_seconds": round(wall, 1), **curve}}) + "\n")
+                log(f"step {step}: {curve}")
+        ckpt.save_with(step, lambda folder: algo.save_model(str(folder / "d3rlpy_state.pt")),
+                       {"wall_seconds": round(wall, 1)})
+    wall = wall_before + time.perf_counter() - started
+    final = save_algorithm(algo, vocabulary, out / "final",
+                           meta={"training": {"steps": tc.max_steps, "wall_seconds": round(wall, 1),
+                                              "transitions": dataset.transition_count}})
+    log(f"trained {tc.max_steps} steps in {wall / 60:.1f} min -> {final}")
+    return final

@@ -1,0 +1,136 @@
+"""The grid observation of the offline-RL baselines, and the d3rlpy encoder factory that reads it.
+
+An observation is a (4, H, W) uint8 array (the paper's "objects as distinct integers"):
+- channel 0: each cell's label as an id into the planner's vocabulary, plus one (0: a label it does not know);
+- channel 1: the instruction's target, the same id in every cell;
+- channel 2: its reference object (0: none);
+- channel 3: the compass direction from the reference to the target, 1-8 (0: none).
+The encoder looks each id up in an embedding table (one table for the labels and the objects named, so
+"this cell holds the target" is a comparison of two rows), then runs convolutions and fully connected
+layers. d3rlpy's algorithms put their own heads on its features.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+with contextlib.redirect_stderr(io.StringIO()):  # d3rlpy imports the old gym, whose import prints a notice
+    import d3rlpy  # noqa: F401
+from d3rlpy.models.encoders import EncoderFactory, register_encoder_factory
+from d3rlpy.models.torch import Encoder, EncoderWithAction
+from torch import nn
+
+from film_pip.grid import COMPASS
+from film_pip.types import PlanRequest
+
+CHANNELS = 4
+# the continuous-action algorithms act in the move's (row, col) direction: up, down, left, right
+MOVE_DIRECTIONS = np.array([(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)], dtype=np.float32)
+
+
+def nearest_move(direction: np.ndarray) -> np.ndarray:
+    """(N, 2) continuous actions -> (N,) the move whose direction is nearest (largest dot product)."""
+    return np.argmax(np.asarray(direction, dtype=np.float32) @ MOVE_DIRECTIONS.T, axis=1)
+
+
+def grid_observation(request: PlanRequest, vocabulary: list[str]) -> np.ndarray:
+    """(4, H, W) uint8: the request's labels and the ids its goal hints name (see the module's text)."""
+    index = {name: i + 1 for i, name in enumerate(vocabulary)}
+    if len(index) > 254:
+        raise ValueError(f"a grid observation holds at most 254 labels; the vocabulary has {len(index)}")
+    lookup = np.array([index.get(name, 0) for name in request.label_names], dtype=np.uint8)
+    hints = request.goal_hints
+    obs = np.zeros((CHANNELS, *request.shape), dtype=np.uint8)
+    obs[0] = lookup[request.labels]
+    obs[1] = index.get(hints.get("target", ""), 0)
+    obs[2] = index.get(hints.get("reference", ""), 0)
+    direction = hints.get("direction")
+    obs[3] = COMPASS.index(direction) + 1 if direction in COMPASS else 0
+    return obs
+
+
+def _mlp(sizes: list[int]) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for a, b in zip(sizes, sizes[1:]):
+        layers += [nn.Linear(a, b), nn.ReLU()]
+    return nn.Sequential(*layers)
+
+
+class _GridTrunk(nn.Module):
+    def __init__(self, shape: tuple[int, int, int], vocabulary_size: int, embed_dim: int,
+                 conv_channels: list[int], extra_inputs: int, fc: list[int]):
+        super().__init__()
+        _, h, w = shape
+        self.labels = nn.Embedding(vocabulary_size + 1, embed_dim)
+        self.directions = nn.Embedding(len(COMPASS) + 1, embed_dim)
+        convs: list[nn.Module] = []
+        width = 4 * embed_dim
+        for c in conv_channels:
+            convs += [nn.Conv2d(width, c, 3, padding=1), nn.ReLU()]
+            width = c
+        self.convs = nn.Sequential(*convs)
+        self.fc = _mlp([width * h * w + extra_inputs, *fc])
+
+    def grid_features(self, x: torch.Tensor) -> torch.Tensor:
+        ids = x.long()
+        cells = self.labels(ids[:, 0])
+        target = self.labels(ids[:, 1])
+        reference = self.labels(ids[:, 2])
+        direction = self.directions(ids[:, 3].clamp(max=len(COMPASS)))
+        grid = torch.cat([cells, target, reference, direction], -1).permute(0, 3, 1, 2)
+        return self.convs(grid).flatten(1)
+
+
+class GridIdEncoder(Encoder):
+    def __init__(self, shape, vocabulary_size: int, embed_dim: int, conv_channels: list[int], fc: list[int]):
+        super().__init__()
+        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, 0, fc)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.trunk.fc(self.trunk.grid_features(x))
+
+
+class GridIdEncoderWithAction(EncoderWithAction):
+    """The critic's encoder of the continuous-action algorithms: the action joins the grid's features."""
+
+    def __init__(self, shape, action_size: int, vocabulary_size: int, embed_dim: int,
+                 conv_channels: list[int], fc: list[int]):
+        super().__init__()
+        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, action_size, fc)
+
+    def forward(self, x: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.trunk.fc(torch.cat([self.trunk.grid_features(x), action], 1))
+
+
+@dataclass()
+class GridIdEncoderFactory(EncoderFactory):
+    """``vocabulary_size`` label ids, each embedded in ``embed_dim``; 3 x 3 convolutions of
+    ``conv_channels``; fully connected layers of ``fc`` (the last is the feature size)."""
+
+    vocabulary_size: int = 32
+    embed_dim: int = 8
+    conv_channels: list[int] = field(default_factory=lambda: [16, 16])
+    fc: list[int] = field(default_factory=lambda: [40, 40])
+
+    def create(self, observation_shape) -> GridIdEncoder:
+        return GridIdEncoder(tuple(observation_shape), self.vocabulary_size, self.embed_dim,
+                             list(self.conv_channels), list(self.fc))
+
+    def create_with_action(self, observation_shape, action_size: int,
+                           discrete_action: bool = False) -> GridIdEncoderWithAction:
+        if discrete_action:
+            raise ValueError("the grid encoder's critic takes continuous actions only")
+        return GridIdEncoderWithAction(tuple(observation_shape), action_size, self.vocabulary_size,
+                                       self.embed_dim, list(self.conv_channels), list(self.fc))
+
+    @staticmethod
+    def get_type() -> str:
+        return "film_pip_grid"
+
+
+register_encoder_factory(GridIdEncoderFactory)

@@ -1,0 +1,220 @@
+"""The paper's Table 2 offline-RL baselines through d3rlpy, each a planner: ``planner.type=bc|cql|td3bc|iql``.
+
+A baseline is a policy, not a painter: each call answers the next move from the grid observation
+(film_pip/planners/grid_encoder.py), and the on-the-fly loop asks again after it (so a move into a known
+obstacle is refused and counted, as for every planner). BC and CQL use d3rlpy's discrete variants
+(DiscreteBC, DiscreteCQL); TD3+BC and IQL are continuous-action in d3rlpy, so they act in the 2-D
+direction of the move, decoded to the nearest of the four moves. Training: film_pip/offline_training.py.
+
+Sizes (``planner.size``): "paper", the paper's appendix (2 convolutions of 16 channels, 2 fully connected
+layers of 40, lr 1e-3, gamma 0.99, tau 0.001); "strong", the largest that trains in PIP's CPU budget.
+A checkpoint folder holds ``planner_config.json`` (d3rlpy's own serialized config and film-pip's fields)
+and ``model.safetensors`` (the networks, fp16).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from abc import abstractmethod
+from pathlib import Path
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+import torch
+from pydantic import Field
+from safetensors.torch import load_file, save_file
+
+from film_pip.config import TypedConfig
+from film_pip.grid import step_cell
+from film_pip.planners.base import Planner
+from film_pip.planners.grid_encoder import GridIdEncoderFactory, grid_observation, nearest_move
+from film_pip.types import Plan, PlanRequest
+
+BUILTIN_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
+SIZES = {
+    "paper": {"embed_dim": 4, "conv_channels": [16, 16], "fc": [40, 40]},
+    "strong": {"embed_dim": 16, "conv_channels": [32, 64], "fc": [256, 256]},
+}
+
+
+class OfflineRLConfig(TypedConfig):
+    checkpoint: str | None = Field(None, description="a checkpoint folder, or builtin:NAME for a shipped one")
+    size: Literal["paper", "strong"] = Field("strong", description="the network: the paper's or the strong one")
+    gamma: float = Field(0.99, gt=0, le=1)
+    tau: float = Field(0.001, gt=0, le=1, description="target network update rate (DiscreteCQL: every "
+                       "round(1 / tau) steps, its hard update)")
+    step_reward: float = Field(-0.01, description="the reward of a move that does not enter the target")
+    device: str = "cpu"
+
+
+def _encoder(size: str, vocabulary_size: int) -> GridIdEncoderFactory:
+    return GridIdEncoderFactory(vocabulary_size=vocabulary_size, **SIZES[size])
+
+
+def resolve_checkpoint(spec: str) -> Path:
+    path = BUILTIN_DIR / spec.split(":", 1)[1] if spec.startswith("builtin:") else Path(spec)
+    if not (path / "planner_config.json").is_file():
+        raise FileNotFoundError(f"planner.checkpoint={spec!r}: no baseline checkpoint at {path}; train one "
+                                "with `film-pip train CONFIG`")
+    return path
+
+
+class OfflineRLPlanner(Planner):
+    """A d3rlpy algorithm behind the planner slot; subclasses name the algorithm."""
+
+    continuous: ClassVar[bool] = False
+    # film-pip train hands these to d3rlpy (film_pip/offline_training.py), not to the PIP trainer
+    trained_offline: ClassVar[bool] = True
+
+    def __init__(self, config: OfflineRLConfig, algo: Any | None = None, vocabulary: list[str] | None = None,
+                 **_: object):
+        super().__init__(config)
+        if algo is None:
+            if not config.checkpoint:
+                raise ValueError(f"planner.type={config.type}: set planner.checkpoint (train one with "
+                                 f"`film-pip train configs/{config.type}-mo1g.yaml`)")
+            algo, vocabulary = load_algorithm(resolve_checkpoint(config.checkpoint), config.device)
+        self.algo, self.vocabulary = algo, list(vocabulary or [])
+
+    @classmethod
+    @abstractmethod
+    def algorithm_config(cls, config: OfflineRLConfig, vocabulary_size: int, batch_size: int,
+                         learning_rate: float) -> Any:
+        """The d3rlpy algorithm's config (``.create(device)`` builds it)."""
+
+    def plan(self, request: PlanRequest) -> Plan:
+        return self.plan_batch([request])[0]
+
+    def plan_batch(self, requests: list[PlanRequest]) -> list[Plan]:
+        started = time.perf_counter()
+        obs = np.stack([grid_observation(r, self.vocabulary) for r in requests])
+        out = self.algo.predict(obs)
+        moves = nearest_move(out) if self.continuous else np.asarray(out, dtype=np.int64)
+        seconds = (time.perf_counter() - started) / max(1, len(requests))
+        plans = []
+        for request, move in zip(requests, moves.tolist()):
+            nxt = step_cell(request.agent, int(move))
+            path = np.zeros(request.shape, dtype=np.float32)
+            path[request.agent] = 1.0
+            if 0 <= nxt[0] < request.shape[0] and 0 <= nxt[1] < request.shape[1]:
+                path[nxt] = 1.0
+            plans.append(Plan(path_map=path, goal_map=None, waypoints=[request.agent, nxt], actions=[int(move)],
+                              denoiser_calls=1, seconds=seconds))
+        return plans
+
+
+class BCPlanner(OfflineRLPlanner):
+    class Config(OfflineRLConfig):
+        type: Literal["bc"] = "bc"
+
+    config_class = Config
+
+    @classmethod
+    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+        from d3rlpy.algos import DiscreteBCConfig
+
+        return DiscreteBCConfig(batch_size=batch_size, learning_rate=learning_rate,
+                                encoder_factory=_encoder(config.size, vocabulary_size))
+
+
+class CQLPlanner(OfflineRLPlanner):
+    class Config(OfflineRLConfig):
+        type: Literal["cql"] = "cql"
+        alpha: float = Field(1.0, ge=0, description="the conservative penalty's weight")
+
+    config_class = Config
+
+    @classmethod
+    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+        from d3rlpy.algos import DiscreteCQLConfig
+
+        return DiscreteCQLConfig(batch_size=batch_size, learning_rate=learning_rate, gamma=config.gamma,
+                                 alpha=config.alpha, target_update_interval=max(1, round(1 / config.tau)),
+                                 encoder_factory=_encoder(config.size, vocabulary_size))
+
+
+class TD3PlusBCPlanner(OfflineRLPlanner):
+    continuous = True
+
+    class Config(OfflineRLConfig):
+        type: Literal["td3bc"] = "td3bc"
+        alpha: float = Field(2.5, gt=0, description="TD3+BC's weight of the Q term against the BC term")
+
+    config_class = Config
+
+    @classmethod
+    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+        from d3rlpy.algos import TD3PlusBCConfig
+
+        enc = _encoder(config.size, vocabulary_size)
+        return TD3PlusBCConfig(batch_size=batch_size, actor_learning_rate=learning_rate,
+                               critic_learning_rate=learning_rate, gamma=config.gamma, tau=config.tau,
+                               alpha=config.alpha, actor_encoder_factory=enc, critic_encoder_factory=enc)
+
+
+class IQLPlanner(OfflineRLPlanner):
+    continuous = True
+
+    class Config(OfflineRLConfig):
+        type: Literal["iql"] = "iql"
+        expectile: float = Field(0.7, gt=0, lt=1)
+        weight_temp: float = Field(3.0, gt=0)
+
+    config_class = Config
+
+    @classmethod
+    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+        from d3rlpy.algos import IQLConfig
+
+        enc = _encoder(config.size, vocabulary_size)
+        return IQLConfig(batch_size=batch_size, actor_learning_rate=learning_rate,
+                         critic_learning_rate=learning_rate, gamma=config.gamma, tau=config.tau,
+                         expectile=config.expectile, weight_temp=config.weight_temp,
+                         actor_encoder_factory=enc, critic_encoder_factory=enc, value_encoder_factory=enc)
+
+
+def networks(algo: Any) -> dict[str, torch.nn.Module]:
+    modules = algo.impl.modules
+    return {k: v for k, v in vars(modules).items() if isinstance(v, torch.nn.Module)}
+
+
+def save_algorithm(algo: Any, vocabulary: list[str], path: str | Path, meta: dict | None = None) -> Path:
+    """``planner_config.json`` + fp16 ``model.safetensors``, written to a side folder and renamed."""
+    from d3rlpy.base import LearnableConfigWithShape
+
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.mkdir(parents=True, exist_ok=True)
+    shaped = LearnableConfigWithShape(observation_shape=algo.impl.observation_shape,
+                                      action_size=algo.impl.action_size, config=algo.config)
+    (tmp / "planner_config.json").write_text(json.dumps(
+        {"d3rlpy": json.loads(shaped.serialize()), "vocabulary": vocabulary, **(meta or {})}, indent=1))
+    tensors = {f"{name}.{k}": v.detach().to(torch.float16).contiguous()
+               for name, module in networks(algo).items() for k, v in module.state_dict().items()
+               if v.is_floating_point()}
+    save_file(tensors, str(tmp / "model.safetensors"))
+    if path.exists():
+        import shutil
+
+        shutil.rmtree(path)
+    tmp.replace(path)
+    return path
+
+
+def load_algorithm(path: Path, device: str = "cpu") -> tuple[Any, list[str]]:
+    from d3rlpy.base import LearnableConfigWithShape
+
+    meta = json.loads((path / "planner_config.json").read_text())
+    algo = LearnableConfigWithShape.deserialize(json.dumps(meta["d3rlpy"])).create(device=device)
+    tensors = load_file(str(path / "model.safetensors"))
+    for name, module in networks(algo).items():
+        state = module.state_dict()
+        for k, v in state.items():
+            key = f"{name}.{k}"
+            if v.is_floating_point():
+                if key not in tensors:
+                    raise ValueError(f"{path / 'model.safetensors'}: no tensor {key!r}")
+                state[k] = tensors[key].to(v.dtype)
+        module.load_state_dict(state)
+    return algo, meta["vocabulary"]

@@ -1,0 +1,133 @@
+"""The Table 2 offline-RL baselines (issue 33): the expert data exported through d3rlpy, each algorithm
+trained a few steps and planning through the slot, fp16 checkpoints, and refused moves counted."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from adapters.compile.task import CompileTask
+from adapters.compile.world import CompileWorld, CompileWorldConfig
+from film_pip.config import DataConfig, OnTheFlyConfig, load_config
+from film_pip.grid import step_cell
+from film_pip.offline_dataset import expert_dataset, load_dataset, save_dataset
+from film_pip.planners import build_planner
+from film_pip.planners.grid_encoder import MOVE_DIRECTIONS, grid_observation, nearest_move
+from film_pip.training import train
+
+from adapters.compile.evaluate import evaluate
+
+
+def _cfg(tmp_path, kind: str, setting: str = "mo1g", **over):
+    base = "configs/compile-mo1g.yaml" if setting == "mo1g" else "configs/compile-p-mo2g.yaml"
+    items = {"planner.type": kind, "planner.size": "paper", "planner.checkpoint": "null",
+             "data.episodes": 40, "train.max_steps": 30, "train.eval_every": 15, "train.eval_episodes": 4,
+             "train.batch_size": 16, "train.num_threads": 1, "train.output_dir": str(tmp_path / kind),
+             "onthefly.retries": 0, **over}
+    return load_config(base, [f"{k}={v}" for k, v in items.items()])
+
+
+def test_export_replays_to_the_expert_trajectory(tmp_path):
+    world = CompileWorld(CompileWorldConfig(setting="p-mo2g", mark_visited=True))
+    data = DataConfig(episodes=12, seed=3)
+    path = tmp_path / "d.h5"
+    save_dataset(expert_dataset(world.expert_rollouts(data, log=lambda _: None), world.vocabulary()), path)
+    dataset = load_dataset(path)
+    episodes = world.generate(12, 3, data.phrasings)
+    assert len(dataset.episodes) == len(episodes)
+    for stored, ep in zip(dataset.episodes, episodes):
+        task = CompileTask(ep, mark_visited=True)
+        expert = task.expert_path()
+        for k, move in enumerate(np.asarray(stored.actions).ravel().tolist()):
+            np.testing.assert_array_equal(stored.observations[k], grid_observation(task.plan_request(),
+                                                                                   world.vocabulary()))
+            task.step(int(move))
+        assert task.trajectory == expert and task.success
+        assert float(np.asarray(stored.rewards).ravel()[-1]) == 1.0
+        assert np.all(np.asarray(stored.rewards).ravel()[:-1] < 0)
+    # off-path rollouts start where a detour left the agent, off the expert's path
+    detoured = list(world.expert_rollouts(DataConfig(episodes=12, seed=3, offpath_states=1), log=lambda _: None))
+    assert len(detoured) > len(episodes)
+    starts = {tuple(ep.agent) for ep in episodes}
+    assert any(r and r[0][0].agent not in starts for r in detoured)
+
+
+def test_continuous_moves_decode_to_the_nearest_move():
+    np.testing.assert_array_equal(nearest_move(MOVE_DIRECTIONS), [0, 1, 2, 3])
+    np.testing.assert_array_equal(nearest_move([[0.9, 0.3], [-0.2, -0.7], [0.1, 0.8]]), [1, 2, 3])
+    assert nearest_move([[0.2, 0.9]])[0] != 1  # mostly right, a little down: not down
+
+
+def test_observation_names_the_target_and_reference():
+    world = CompileWorld(CompileWorldConfig(setting="p-mo2g"))
+    ep = world.generate(1, 5, "canonical")[0]
+    obs = grid_observation(CompileTask(ep).plan_request(), world.vocabulary())
+    vocab = world.vocabulary()
+    assert obs.dtype == np.uint8 and obs.shape == (4, *ep.size)
+    assert np.all(obs[1] == vocab.index(ep.target) + 1) and np.all(obs[2] == vocab.index(ep.reference) + 1)
+    assert 1 <= obs[3, 0, 0] <= 8
+    other = world.generate(1, 6, "canonical")[0]
+    assert not np.array_equal(obs[1], grid_observation(CompileTask(other).plan_request(), vocab)[1]) or \
+        other.target == ep.target
+
+
+@pytest.mark.parametrize("kind", ["bc", "cql", "td3bc", "iql"])
+def test_each_baseline_trains_and_plans_through_the_slot(tmp_path, kind):
+    cfg = _cfg(tmp_path, kind)
+    final = train(cfg, progress=False, log=lambda _: None)
+    log = [json.loads(line) for line in (tmp_path / kind / "log.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in log if "step" in r] == [15, 30]
+    assert [r["eval"]["step"] for r in log if "eval" in r] == [15, 30]
+    meta = json.loads((final / "planner_config.json").read_text())
+    assert meta["training"]["steps"] == 30
+    planner = build_planner({"type": kind, "checkpoint": str(final), "size": "paper"})
+    world = CompileWorld(cfg.world)
+    episodes = world.generate(6, 77, "canonical")
+    summary = evaluate(planner, episodes, OnTheFlyConfig(replan_every=1, retries=0), batch_size=6,
+                       progress=False, make_task=world.make_task)
+    assert summary["episodes"] == 6
+    # the reloaded fp16 checkpoint gives the trained network's moves
+    fresh = build_planner({"type": kind, "checkpoint": str(final), "size": "paper"})
+    request = CompileTask(episodes[0]).plan_request()
+    assert fresh.plan(request).actions == planner.plan(request).actions
+    assert len(planner.plan(request).actions) == 1
+
+
+def test_training_refuses_an_earlier_run_and_resumes(tmp_path):
+    cfg = _cfg(tmp_path, "bc", **{"train.eval_every": 10})
+    train(cfg, progress=False, log=lambda _: None)
+    with pytest.raises(Exception, match="already holds a run"):
+        train(cfg, progress=False, log=lambda _: None)
+    notes = []
+    longer = _cfg(tmp_path, "bc", **{"train.eval_every": 10, "train.max_steps": 40})
+    train(longer, resume=True, progress=False, log=notes.append)
+    assert any("resumed from" in n and "checkpoint-30" in n for n in notes)
+    steps = [json.loads(line).get("step") for line in (tmp_path / "bc" / "log.jsonl").read_text().splitlines()]
+    assert [s for s in steps if s] == [10, 20, 30, 40]
+
+
+def test_a_move_into_a_known_obstacle_is_refused_and_counted(tmp_path):
+    cfg = _cfg(tmp_path, "bc", **{"train.max_steps": 15, "train.eval_every": 0})
+    planner = build_planner({"type": "bc", "checkpoint": str(train(cfg, progress=False, log=lambda _: None)),
+                             "size": "paper"})
+    world = CompileWorld(cfg.world)
+    for ep in world.generate(20, 91, "canonical"):
+        task = CompileTask(ep)
+        move = planner.plan(task.plan_request()).actions[0]
+        cell = step_cell(task.agent, move)
+        if not (0 <= cell[0] < ep.size[0] and 0 <= cell[1] < ep.size[1]) or cell == task.target_cell:
+            continue
+        if any(tuple(o.cell) == cell for o in ep.objects):
+            continue
+        blocked = ep.model_copy(update={"obstacles": [*ep.obstacles, cell]})
+        break
+    else:
+        pytest.skip("no episode whose first move can be walled off")
+    out = tmp_path / "r.jsonl"
+    summary = evaluate(planner, [blocked], OnTheFlyConfig(replan_every=1, retries=0), batch_size=1,
+                       progress=False, make_task=world.make_task, output=out)
+    line = json.loads(out.read_text().splitlines()[0])
+    assert line["refused_moves"] >= 1 and line["success"] is False
+    assert summary["refused_moves"] >= 1 and summary["executed_sr"] == 0.0
