@@ -22,6 +22,22 @@ from film_pip.offline_dataset import expert_dataset, load_dataset, save_dataset
 from film_pip.run_folder import Checkpointer, RunFolderError, refuse_to_overwrite, trim_log
 
 
+def _metrics_adapter(store: dict):
+    """A d3rlpy logger adapter that keeps the epoch's metrics (the losses) for the run's own log."""
+    from d3rlpy.logging import NoopAdapter, NoopAdapterFactory
+
+    class Keep(NoopAdapter):
+        def write_metric(self, epoch: int, step: int, name: str, value: float) -> None:
+            if not name.startswith("time_"):
+                store[name] = round(float(value), 6)
+
+    class KeepFactory(NoopAdapterFactory):
+        def create(self, algo, experiment_name: str, n_steps_per_epoch: int) -> Keep:
+            return Keep()
+
+    return KeepFactory()
+
+
 def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, log: Callable):
     key = json.dumps({"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
                       "continuous": planner_cls.continuous, "step_reward": cfg.planner.step_reward},
@@ -43,7 +59,6 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
                   log: Callable[[str], None] = print, progress: bool = True) -> Path:
     import d3rlpy
     import structlog
-    from d3rlpy.logging import NoopAdapterFactory
 
     from film_pip.planners.offline_rl import networks, save_algorithm
 
@@ -92,11 +107,11 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
     while step < tc.max_steps:
         n = min(chunk, tc.max_steps - step)
         d3rlpy.seed(tc.seed + step)
-        results = algo.fit(dataset, n_steps=n, n_steps_per_epoch=n, logger_adapter=NoopAdapterFactory(),
-                           show_progress=progress, save_interval=10**9)
+        metrics: dict = {}
+        algo.fit(dataset, n_steps=n, n_steps_per_epoch=n, logger_adapter=_metrics_adapter(metrics),
+                 show_progress=progress, save_interval=10**9)
         step += n
         wall = wall_before + time.perf_counter() - started
-        metrics = {k: round(float(v), 6) for k, v in results[-1][1].items()} if results else {}
         with open(out / "log.jsonl", "a") as f:
             f.write(json.dumps({"step": step, **metrics, "wall_seconds": round(wall, 1)}) + "\n")
             if tc.eval_every:

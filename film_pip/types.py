@@ -83,6 +83,9 @@ class Plan:
     repairs: int = 0
     fallback: bool = False
     raw: np.ndarray | None = None  # the model's output in its own scale, for warm starts
+    # what a stateful planner carries from one plan of an episode to the next (the Decision
+    # Transformer's history): the next request's ``previous`` is this plan
+    memory: Any = None
 
     @property
     def goal_cell(self) -> Cell | None:

@@ -73,7 +73,7 @@ def test_observation_names_the_target_and_reference():
         other.target == ep.target
 
 
-@pytest.mark.parametrize("kind", ["bc", "cql", "td3bc", "iql"])
+@pytest.mark.parametrize("kind", ["bc", "cql", "td3bc", "iql", "dt"])
 def test_each_baseline_trains_and_plans_through_the_slot(tmp_path, kind):
     cfg = _cfg(tmp_path, kind)
     final = train(cfg, progress=False, log=lambda _: None)
@@ -131,3 +131,15 @@ def test_a_move_into_a_known_obstacle_is_refused_and_counted(tmp_path):
     line = json.loads(out.read_text().splitlines()[0])
     assert line["refused_moves"] >= 1 and line["success"] is False
     assert summary["refused_moves"] >= 1 and summary["executed_sr"] == 0.0
+
+
+def test_the_decision_transformer_reads_the_episode_so_far(tmp_path):
+    cfg = _cfg(tmp_path, "dt", **{"train.max_steps": 10, "train.eval_every": 0})
+    planner = build_planner({"type": "dt", "checkpoint": str(train(cfg, progress=False, log=lambda _: None)),
+                             "size": "paper"})
+    task = CompileTask(CompileWorld(cfg.world).generate(1, 5, "canonical")[0])
+    first = planner.plan(task.plan_request())
+    task.step(first.actions[0])
+    second = planner.plan(task.plan_request(previous=first))
+    assert second.memory is first.memory and len(first.memory._observations) == 2
+    assert planner.plan(task.plan_request()).memory is not first.memory  # a new episode, a new history

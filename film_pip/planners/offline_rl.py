@@ -1,9 +1,9 @@
-"""The paper's Table 2 offline-RL baselines through d3rlpy, each a planner: ``planner.type=bc|cql|td3bc|iql``.
+"""The paper's Table 2 offline-RL baselines through d3rlpy, each a planner: ``planner.type=bc|cql|td3bc|iql|dt``.
 
 A baseline is a policy, not a painter: each call answers the next move from the grid observation
 (film_pip/planners/grid_encoder.py), and the on-the-fly loop asks again after it (so a move into a known
 obstacle is refused and counted, as for every planner). BC and CQL use d3rlpy's discrete variants
-(DiscreteBC, DiscreteCQL); TD3+BC and IQL are continuous-action in d3rlpy, so they act in the 2-D
+(DiscreteBC, DiscreteCQL, DiscreteDecisionTransformer); TD3+BC and IQL are continuous-action in d3rlpy, so they act in the 2-D
 direction of the move, decoded to the nearest of the four moves. Training: film_pip/offline_training.py.
 
 Sizes (``planner.size``): "paper", the paper's appendix (2 convolutions of 16 channels, 2 fully connected
@@ -91,9 +91,12 @@ class OfflineRLPlanner(Planner):
         obs = np.stack([grid_observation(r, self.vocabulary) for r in requests])
         out = self.algo.predict(obs)
         moves = nearest_move(out) if self.continuous else np.asarray(out, dtype=np.int64)
-        seconds = (time.perf_counter() - started) / max(1, len(requests))
+        return self._move_plans(requests, moves.tolist(), (time.perf_counter() - started) / max(1, len(requests)))
+
+    @staticmethod
+    def _move_plans(requests: list[PlanRequest], moves: list[int], seconds: float) -> list[Plan]:
         plans = []
-        for request, move in zip(requests, moves.tolist()):
+        for request, move in zip(requests, moves):
             nxt = step_cell(request.agent, int(move))
             path = np.zeros(request.shape, dtype=np.float32)
             path[request.agent] = 1.0
@@ -172,6 +175,48 @@ class IQLPlanner(OfflineRLPlanner):
                          critic_learning_rate=learning_rate, gamma=config.gamma, tau=config.tau,
                          expectile=config.expectile, weight_temp=config.weight_temp,
                          actor_encoder_factory=enc, critic_encoder_factory=enc, value_encoder_factory=enc)
+
+
+class DTPlanner(OfflineRLPlanner):
+    """d3rlpy's DiscreteDecisionTransformer: it reads the episode so far (observations, moves, returns to
+    go), which each plan carries to the next as its ``memory``; the configs keep ``previous`` unbroken
+    (``onthefly.cold_on_target_seen: false``). Its moves are the most likely ones (greedy)."""
+
+    class Config(OfflineRLConfig):
+        type: Literal["dt"] = "dt"
+        target_return: float = Field(1.0, description="the return asked for at the first step")
+        context_size: int = Field(20, ge=1)
+        num_layers: int = Field(2, ge=1)
+        num_heads: int = Field(4, ge=1)
+        max_timestep: int = Field(128, ge=1)
+
+    config_class = Config
+
+    @classmethod
+    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+        from d3rlpy.algos import DiscreteDecisionTransformerConfig
+
+        return DiscreteDecisionTransformerConfig(
+            batch_size=batch_size, learning_rate=learning_rate, encoder_factory=_encoder(config.size, vocabulary_size),
+            context_size=config.context_size, num_layers=config.num_layers, num_heads=config.num_heads,
+            max_timestep=config.max_timestep)
+
+    def plan_batch(self, requests: list[PlanRequest]) -> list[Plan]:
+        from d3rlpy.algos import GreedyTransformerActionSampler
+
+        started = time.perf_counter()
+        moves, memories = [], []
+        for request in requests:
+            previous = request.previous.memory if request.previous is not None else None
+            wrapper = previous or self.algo.as_stateful_wrapper(self.config.target_return,
+                                                                GreedyTransformerActionSampler())
+            reward = 0.0 if previous is None else self.config.step_reward
+            moves.append(int(wrapper.predict(grid_observation(request, self.vocabulary), reward)))
+            memories.append(wrapper)
+        plans = self._move_plans(requests, moves, (time.perf_counter() - started) / max(1, len(requests)))
+        for plan, memory in zip(plans, memories):
+            plan.memory = memory
+        return plans
 
 
 def networks(algo: Any) -> dict[str, torch.nn.Module]:

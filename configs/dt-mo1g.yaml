@@ -1,0 +1,26 @@
+# Table 2's DT baseline on CompILE MO1G (issue 33): d3rlpy's DiscreteDecisionTransformer behind the planner slot
+# (film_pip/planners/offline_rl.py), on every state of the expert episodes that PIP's
+# configs/compile-mo1g.yaml draws its states from (same episodes, same seed).
+# The "strong" network is this config's; the paper's appendix size: planner.size=paper.
+# Train: film-pip train configs/dt-mo1g.yaml  (at most 30 min on 2 CPU cores)
+# Evaluate: film-pip eval configs/dt-mo1g.yaml --episodes E.jsonl --output R.jsonl
+base: compile-mo1g.yaml
+planner:
+  type: dt
+  checkpoint: runs/dt-mo1g/final
+  size: strong
+onthefly:
+  # a policy answers one move at a time; a move into a known obstacle is refused, counted, and ends
+  # the episode (a deterministic policy asked again would only say the same)
+  replan_every: 1
+  retries: 0
+  # the transformer reads the episode so far, carried from each plan to the next: never start afresh
+  cold_on_target_seen: false
+train:
+  output_dir: runs/dt-mo1g
+  max_steps: 8000
+  batch_size: 64
+  learning_rate: 0.001
+  num_threads: 2
+  eval_every: 1000
+  eval_episodes: 128
