@@ -107,7 +107,7 @@ ROWS = {
 }
 # the offline-RL baselines (issue 33): each has its own config, configs/<baseline>-<setting>.yaml; the
 # "paper" size is trained by the same config with planner.size=paper into runs/<baseline>-<setting>-paper
-BASELINES = {"BC": "bc", "CQL": "cql", "TD3+BC": "td3bc", "IQL": "iql", "DT": "dt"}
+BASELINES = {"BC": "bc", "CQL": "cql", "TD3+BC": "td3bc", "IQL": "iql", "DT": "dt", "DP": "dp", "DD": "dd"}
 for _label, _kind in BASELINES.items():
     ROWS[f"{_label} (strong)"] = {"config": f"configs/{_kind}-{{setting}}.yaml", "overrides": []}
     ROWS[f"{_label} (paper)"] = {"config": f"configs/{_kind}-{{setting}}.yaml", "overrides": [

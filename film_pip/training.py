@@ -221,10 +221,15 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         world.require("train", "train (train.target: world)")
         return world.train(cfg, resume=resume, log=log, progress=progress)
     planner_cls = registry.planners.get(cfg.planner.type)
-    if getattr(planner_cls, "trained_offline", False):  # the d3rlpy baselines
+    trainer = getattr(planner_cls, "trainer", None)  # the Table 2 baselines train in their own loops
+    if trainer == "d3rlpy":
         from film_pip.offline_training import train_offline
 
         return train_offline(cfg, planner_cls, resume=resume, overwrite=overwrite, log=log, progress=progress)
+    if trainer == "diffusion_1d":
+        from film_pip.diffusion_1d_training import train_diffusion_1d
+
+        return train_diffusion_1d(cfg, planner_cls, resume=resume, overwrite=overwrite, log=log, progress=progress)
     if tc.num_threads:
         torch.set_num_threads(tc.num_threads)
     torch.manual_seed(tc.seed)

@@ -73,12 +73,13 @@ def test_observation_names_the_target_and_reference():
         other.target == ep.target
 
 
-@pytest.mark.parametrize("kind", ["bc", "cql", "td3bc", "iql", "dt"])
+@pytest.mark.parametrize("kind", ["bc", "cql", "td3bc", "iql", "dt", "dp", "dd"])
 def test_each_baseline_trains_and_plans_through_the_slot(tmp_path, kind):
     cfg = _cfg(tmp_path, kind)
     final = train(cfg, progress=False, log=lambda _: None)
     log = [json.loads(line) for line in (tmp_path / kind / "log.jsonl").read_text().splitlines()]
-    assert [r["step"] for r in log if "step" in r] == [15, 30]
+    # d3rlpy's fits log once per call (train.eval_every steps); the diffusion loop every 25 steps
+    assert [r["step"] for r in log if "step" in r] == ([25] if kind in ("dp", "dd") else [15, 30])
     assert [r["eval"]["step"] for r in log if "eval" in r] == [15, 30]
     meta = json.loads((final / "planner_config.json").read_text())
     assert meta["training"]["steps"] == 30
@@ -91,8 +92,10 @@ def test_each_baseline_trains_and_plans_through_the_slot(tmp_path, kind):
     # the reloaded fp16 checkpoint gives the trained network's moves
     fresh = build_planner({"type": kind, "checkpoint": str(final), "size": "paper"})
     request = CompileTask(episodes[0]).plan_request()
+    fresh.reset(), planner.reset()  # the diffusion baselines draw noise: the same seed, the same plan
     assert fresh.plan(request).actions == planner.plan(request).actions
-    assert len(planner.plan(request).actions) == 1
+    if kind not in ("dp", "dd"):
+        assert len(planner.plan(request).actions) == 1  # a policy: one move per call
 
 
 def test_training_refuses_an_earlier_run_and_resumes(tmp_path):
@@ -143,3 +146,38 @@ def test_the_decision_transformer_reads_the_episode_so_far(tmp_path):
     second = planner.plan(task.plan_request(previous=first))
     assert second.memory is first.memory and len(first.memory._observations) == 2
     assert planner.plan(task.plan_request()).memory is not first.memory  # a new episode, a new history
+
+
+def test_sequence_examples_pad_with_stop_and_the_target_cell():
+    from film_pip.diffusion_1d_training import sequence_examples
+    from film_pip.models.modeling_diffusion_1d import STOP
+
+    world = CompileWorld(CompileWorldConfig())
+    rollouts = list(world.expert_rollouts(DataConfig(episodes=3, seed=4), log=lambda _: None))
+    ex = sequence_examples(rollouts, world.vocabulary(), horizon=16)
+    assert len(ex["obs"]) == sum(len(r) for r in rollouts)
+    first = rollouts[0]
+    n = len(first)
+    moves, cells = ex["moves"][0], ex["cells"][0]
+    assert moves[:n].tolist() == [m for _, m in first][:16] and all(m == STOP for m in moves[n:])
+    cell = first[0][0].agent
+    for k, m in enumerate(moves.tolist()):
+        assert tuple(cells[k]) == cell
+        if m != STOP:
+            cell = step_cell(cell, m)
+    if n < 16:  # the plan has ended: the padding sits on the target
+        assert tuple(cells[-1]) == CompileTask(world.generate(3, 4, "train")[0]).target_cell
+
+
+def test_the_decision_diffuser_starts_at_the_agents_cell(tmp_path):
+    cfg = _cfg(tmp_path, "dd", **{"train.max_steps": 5, "train.eval_every": 0, "train.checkpoint_every": 5})
+    planner = build_planner({"type": "dd", "checkpoint": str(train(cfg, progress=False, log=lambda _: None)),
+                             "size": "paper"})
+    import torch
+
+    from film_pip.models.modeling_diffusion_1d import cells_to_unit
+
+    request = CompileTask(CompileWorld(cfg.world).generate(1, 8, "canonical")[0]).plan_request()
+    obs = torch.from_numpy(grid_observation(request, planner.vocabulary)[None])
+    x = planner.sample(obs, torch.tensor([request.agent]), request.shape)
+    torch.testing.assert_close(x[0, :, 0], cells_to_unit(torch.tensor(request.agent), *request.shape))

@@ -65,7 +65,7 @@ class OfflineRLPlanner(Planner):
 
     continuous: ClassVar[bool] = False
     # film-pip train hands these to d3rlpy (film_pip/offline_training.py), not to the PIP trainer
-    trained_offline: ClassVar[bool] = True
+    trainer: ClassVar[str] = "d3rlpy"
 
     def __init__(self, config: OfflineRLConfig, algo: Any | None = None, vocabulary: list[str] | None = None,
                  **_: object):
