@@ -33,6 +33,21 @@ from compile_bench import RESULTS, invocation, machine
 from film_pip.episode_files import untimed
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+def _time_to_first_line(cmd: list[str], written: Path) -> tuple[float, float]:
+    """Runs ``cmd`` to its end: (seconds until ``written`` held its first line, seconds in all)."""
+    started = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    first = None
+    while proc.poll() is None:
+        if first is None and _count(written) > 0:
+            first = time.perf_counter() - started
+        time.sleep(0.05)
+    total = time.perf_counter() - started
+    return (first if first is not None else total), total
+
+
 def _run(cmd: list[str], kill_after: float | None) -> tuple[bool, float]:
     """Runs ``cmd``; with ``kill_after``, SIGKILLs its process group then. (killed, seconds)."""
     started = time.perf_counter()
@@ -100,8 +115,13 @@ def eval_job(work: Path, kills: int, rng: random.Random, n: int, extra: tuple[st
     base = ["film-pip", "eval", "configs/compile-mo1g.yaml", "planner.type=fmm", "--episodes", str(eps), "--quiet"]
     _, seconds = _run(base + ["--output", str(work / "clean.jsonl")], None)
     cmd = base + ["--output", str(work / "k.jsonl"), *extra]
-    result = _killed_runs(cmd, cmd, lambda: True, lambda: False, kills, (0.5, 5.0 + 1.5 * seconds / kills), rng,
-                          work / "k.jsonl")
+    window = (0.5, 5.0 + 1.5 * seconds / kills)
+    if extra:  # the sharded run starts its workers first: its kills fall after its own first line
+        first, total = _time_to_first_line(base + ["--output", str(work / "sharded.jsonl"), *extra],
+                                           work / "sharded.jsonl")
+        window = (0.9 * first, first + 1.5 * (total - first) / kills)
+    result = _killed_runs(cmd, cmd, lambda: True, lambda: False, kills, window, rng, work / "k.jsonl")
+    result["kill_window_s"] = [round(w, 2) for w in window]
     result.update(clean_seconds=round(seconds, 1), results=_compare(work / "clean.jsonl", work / "k.jsonl"),
                   metrics=_compare(work / "clean.metrics.jsonl", work / "k.metrics.jsonl"))
     clean, killed = (json.loads((work / f).read_text()) for f in ("clean.summary.json", "k.summary.json"))

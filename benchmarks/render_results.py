@@ -6,7 +6,11 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from render_scale_out import scale_out_tables  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
@@ -17,6 +21,17 @@ PAPER_T2 = {  # Table 2 of the paper: SR, GD, precision, recall, F1
     "p-mo2g": {"Ours": (99.90, 0.002, 93.34, 96.48, 94.88), "Ours - o": (0.0, 10.99, 1.72, 73.48, 3.36),
                "Ours - g": (11.45, 6.38, 21.95, 20.64, 21.2)},
 }
+for _setting, _rows in {  # the paper's baselines (its Table 2), beside our rows of the same name
+    "mo1g": {"BC": (23.20, 6.49, 4.42, 66.55, 8.29), "CQL": (3.03, 9.06, 4.75, 48.82, 8.65),
+             "TD3+BC": (40.2, 2.83, 15.60, 83.35, 26.28), "IQL": (45.7, 3.22, 22.31, 51.28, 31.09),
+             "DT": (24.42, 3.86, 34.31, 22.90, 27.47), "DP": (0.004, 7.46, 3.76, 80.35, 7.18),
+             "DD": (0.02, 7.19, 4.75, 79.58, 8.96)},
+    "p-mo2g": {"BC": (19.19, 8.27, 4.84, 74.09, 82.61), "CQL": (3.03, 9.77, 4.87, 80.93, 86.69),
+               "TD3+BC": (0.01, 6.87, 8.31, 21.01, 11.91), "IQL": (0.05, 5.99, 10.91, 27.55, 15.62),
+               "DT": (20.51, 5.75, 28.66, 36.69, 32.18), "DP": (0.0, 9.58, 2.83, 87.12, 5.48),
+               "DD": (0.0, 8.99, 3.69, 82.53, 7.06)},
+}.items():
+    PAPER_T2[_setting].update(_rows)
 PAPER_T5 = {"1-shot": (28.60, 4.05, 31.07, 33.16, 32.08), "2-shot": (54.70, 2.33, 47.97, 51.52, 49.68),
             "on-the-fly": (99.90, 0.002, 93.34, 96.48, 94.88)}
 PAPER_T1 = {  # Table 1 of the paper (full ALFRED tasks, so not the same measure as navigation subgoals)
@@ -45,7 +60,7 @@ def quality_table(rows: dict, paper: dict | None = None) -> list[str]:
            "| psi repairs | denoiser calls / ep. | planning s / ep. | paper SR / GD / prec. / rec. / F1 |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
-        ref = (paper or {}).get(PAPER_NAME.get(name, name.split(",")[0]))
+        ref = (paper or {}).get(PAPER_NAME.get(name, name.split(",")[0].split(" (")[0]))
         ref_s = " / ".join(_fmt(x) for x in ref) if ref else ""
         out.append(f"| {name} | {_fmt(r['executed_sr'])} | {_fmt(r['coverage_sr'])} | {_fmt(r['gd'])} | "
                    f"{_fmt(r['path_precision'])} | {_fmt(r['path_recall'])} | {_fmt(r['path_f1'])} | "
@@ -55,9 +70,14 @@ def quality_table(rows: dict, paper: dict | None = None) -> list[str]:
     return out
 
 
+def _trained(r: dict) -> str:
+    t = r.get("training")
+    return f"; trained {t['steps']} steps in {t['wall_seconds'] / 60:.1f} min" if t else ""
+
+
 def commands(rows: dict) -> list[str]:
     return ["", "<details><summary>per-row commands</summary>", ""] + \
-        [f"- {name}: `{r['command']}`" + (f" ({r['machine']})" if r.get("machine") else "")
+        [f"- {name}: `{r['command']}`" + (f" ({r['machine']})" if r.get("machine") else "") + _trained(r)
          for name, r in rows.items()] + ["", "</details>"]
 
 
@@ -402,6 +422,7 @@ def main() -> None:
     lines += replica_tables()
     lines += fuzz_table()
     lines += kill_table()
+    lines += scale_out_tables()
     lines += training_times()
     curves = learning_curves()
     if curves:

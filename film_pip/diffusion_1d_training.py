@@ -29,7 +29,7 @@ from film_pip.grid import step_cell
 from film_pip.models.modeling_diffusion_1d import MOVES, STOP, cells_to_unit, denoise_input, make_scheduler_1d
 from film_pip.planners.diffusion_1d import save_networks
 from film_pip.planners.grid_encoder import grid_observation
-from film_pip.run_folder import Checkpointer, RunFolderError, refuse_to_overwrite, trim_log
+from film_pip.run_folder import Checkpointer, refuse_to_overwrite, resume_point
 
 
 def sequence_examples(rollouts: Iterable[list], vocabulary: list[str], horizon: int) -> dict[str, np.ndarray]:
@@ -110,21 +110,9 @@ def train_diffusion_1d(cfg: ExperimentConfig, planner_cls: type, resume: bool = 
     scheduler = make_scheduler_1d()
     ckpt, modules = Checkpointer(out), list(nets.values())
     start, wall_before = 0, 0.0
-    if resume and (latest := ckpt.latest()) is not None:
-        for path in [latest] + [p for p in reversed(ckpt.saved()) if p != latest]:
-            try:
-                state = ckpt.load(path, modules, optimizer, lr_scheduler, ema)
-            except Exception as err:  # noqa: BLE001 - any unreadable file: say which, try the one before
-                log(f"{path}: cannot be read ({type(err).__name__}); trying the checkpoint before it")
-                continue
-            start, wall_before = state["step"], state.get("wall_seconds", 0.0)
-            log(f"resumed from {path} at step {start}")
-            trim_log(out / "log.jsonl", start)
-            break
-        else:
-            raise RunFolderError(f"{out}: no checkpoint can be read; start in another train.output_dir")
-    elif resume:
-        log(f"--resume: no checkpoint in {out} yet; starting at step 0")
+    if resume:
+        start, wall_before = resume_point(ckpt, lambda p: ckpt.load(p, modules, optimizer, lr_scheduler, ema), log,
+                                          out / "log.jsonl")
     log(f"{cfg.planner.type} ({cfg.planner.size}): {sum(p.numel() for p in params)} parameters, "
         f"{len(data['obs'])} examples, batch {tc.batch_size}, {tc.max_steps} steps")
     started, running = time.perf_counter(), []

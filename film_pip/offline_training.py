@@ -19,7 +19,7 @@ from typing import Any, Callable
 from film_pip import registry
 from film_pip.config import ExperimentConfig, dump_config
 from film_pip.offline_dataset import expert_dataset, load_dataset, save_dataset
-from film_pip.run_folder import Checkpointer, RunFolderError, refuse_to_overwrite, trim_log
+from film_pip.run_folder import Checkpointer, refuse_to_overwrite, resume_point
 
 
 def _metrics_adapter(store: dict):
@@ -83,22 +83,12 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
     algo.build_with_dataset(dataset)
     ckpt = Checkpointer(out)
     start, wall_before = 0, 0.0
-    if resume and (latest := ckpt.latest()) is not None:
-        for path in [latest] + [p for p in reversed(ckpt.saved()) if p != latest]:
-            try:
-                algo.load_model(str(path / "d3rlpy_state.pt"))
-                state = json.loads((path / "state.json").read_text())
-            except Exception as err:  # noqa: BLE001 - any unreadable file: say which, try the one before
-                log(f"{path}: cannot be read ({type(err).__name__}); trying the checkpoint before it")
-                continue
-            start, wall_before = state["step"], state.get("wall_seconds", 0.0)
-            log(f"resumed from {path} at step {start}")
-            trim_log(out / "log.jsonl", start)
-            break
-        else:
-            raise RunFolderError(f"{out}: no checkpoint can be read; start in another train.output_dir")
-    elif resume:
-        log(f"--resume: no checkpoint in {out} yet; starting at step 0")
+    if resume:
+        def load(path: Path) -> dict:
+            algo.load_model(str(path / "d3rlpy_state.pt"))
+            return json.loads((path / "state.json").read_text())
+
+        start, wall_before = resume_point(ckpt, load, log, out / "log.jsonl")
     log(f"{cfg.planner.type} ({cfg.planner.size}): {sum(p.numel() for m in networks(algo).values() for p in m.parameters())} "
         f"parameters, {dataset.transition_count} transitions, batch {tc.batch_size}, {tc.max_steps} steps")
     chunk = tc.eval_every or tc.checkpoint_every or tc.max_steps

@@ -116,3 +116,28 @@ class Checkpointer:
         lr_scheduler.load_state_dict(state["lr_scheduler"])
         ema.load_state_dict(state["ema"])
         return json.loads((path / "state.json").read_text())
+
+
+def resume_point(ckpt: Checkpointer, load: Callable[[Path], dict], log: Callable = print,
+                 run_log: Path | None = None) -> tuple[int, float]:
+    """``--resume``: (step, wall seconds) of the newest checkpoint that ``load(path)`` restores (it returns
+    the checkpoint's ``state.json``); one that cannot be read is named and the one before it tried. The run
+    log (``run_log``) is cut back to that step."""
+    latest = ckpt.latest()
+    if latest is None:
+        log(f"--resume: no checkpoint in {ckpt.root} yet; starting at step 0")
+        return 0, 0.0
+    candidates = [latest] + [p for p in reversed(ckpt.saved()) if p != latest]
+    for path in candidates:
+        try:
+            state = load(path)
+        except Exception as err:  # noqa: BLE001 - any unreadable file: say which, try the one before
+            log(f"{path}: cannot be read ({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}); "
+                "trying the checkpoint before it")
+            continue
+        log(f"resumed from {path} at step {state['step']}")
+        if run_log is not None:
+            trim_log(run_log, state["step"])
+        return state["step"], state.get("wall_seconds", 0.0)
+    raise RunFolderError(f"{ckpt.root}: no checkpoint can be read ({', '.join(p.name for p in candidates)}); "
+                         "start in another train.output_dir")

@@ -28,7 +28,7 @@ from film_pip import registry
 from film_pip.config import ExperimentConfig, TrainConfig, dump_config, stage_config
 from film_pip.data import PlanDataset
 from film_pip.models.pipeline_pip import UNCONDITIONAL, PIPPipeline, num_parameters
-from film_pip.run_folder import Checkpointer, RunFolderError, refuse_to_overwrite, trim_log  # noqa: F401
+from film_pip.run_folder import Checkpointer, RunFolderError, refuse_to_overwrite, resume_point, trim_log  # noqa: F401
 from film_pip.text_encoders import build_text_encoder
 
 logger = logging.getLogger(__name__)
@@ -281,7 +281,9 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     optimizer = torch.optim.AdamW(params, lr=learning_rate, weight_decay=tc.weight_decay)
     lr_scheduler = get_cosine_schedule_with_warmup(optimizer, tc.warmup_steps, tc.max_steps)
     ema = EMAModel(params, decay=tc.ema_decay)
-    optimizer, lr_scheduler = accelerator.prepare(optimizer, lr_scheduler)
+    # the schedule is stepped once per step, whatever the process count: accelerate's prepared scheduler
+    # steps N times per step with N processes, which ran a two-process cosine to zero at half its steps
+    optimizer = accelerator.prepare(optimizer)
     for name, module in pipe.components().items():
         # with N processes the networks stay as they are (their gradients are averaged after each
         # backward, _average_gradients), so the pipeline reads their attributes as in one process
@@ -292,26 +294,10 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     t_weights = timestep_weights(tc, pipe.scheduler.config.num_train_timesteps)
     ckpt = Checkpointer(out)
     start, wall_before = 0, 0.0
-    if resume and (latest := ckpt.latest()) is not None:
-        candidates = [latest] + [p for p in reversed(ckpt.saved()) if p != latest]
-        for path in candidates:
-            try:
-                state = ckpt.load(path, [accelerator.unwrap_model(m) for m in pipe.trainable_modules()],
-                                  optimizer, lr_scheduler, ema)
-            except Exception as err:  # noqa: BLE001 - any unreadable file: say which, try the one before
-                log(f"{path}: cannot be read ({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}); "
-                    "trying the checkpoint before it")
-                continue
-            start, wall_before = state["step"], state.get("wall_seconds", 0.0)
-            log(f"resumed from {path} at step {start}")
-            if main_process:
-                trim_log(out / "log.jsonl", start)
-            break
-        else:
-            raise RunFolderError(f"{out}: no checkpoint can be read ({', '.join(p.name for p in candidates)}); "
-                                 "start in another train.output_dir")
-    elif resume:
-        log(f"--resume: no checkpoint in {out} yet; starting at step 0")
+    if resume:
+        modules = [accelerator.unwrap_model(m) for m in pipe.trainable_modules()]
+        start, wall_before = resume_point(ckpt, lambda p: ckpt.load(p, modules, optimizer, lr_scheduler, ema), log,
+                                          out / "log.jsonl" if main_process else None)
     log(f"{num_parameters(pipe) / 1e6:.2f} M parameters, "
         f"{' then '.join(str(len(ds)) for _, ds in schedule)} states, device {device}")
     if tc.reader_pretrain_steps and start == 0:  # a resumed run has the pretrained reader in its checkpoint

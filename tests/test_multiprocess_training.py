@@ -42,6 +42,12 @@ def test_two_processes_train_one_planner_and_resume(tmp_path):
     run = tmp_path / "a"
     log = [json.loads(line) for line in (run / "log.jsonl").read_text().splitlines()]
     assert [r["step"] for r in log if "loss" in r] == [1, 2, 3, 4, 5, 6]  # one line per step: the main process's
+    # the learning-rate schedule advances once per step, as in one process (warm-up 1, cosine over 6 steps)
+    import math
+
+    lrs = [r["lr"] for r in log if "loss" in r]
+    expected = [2e-3 * 0.5 * (1 + math.cos(math.pi * (s - 1) / 5)) for s in range(1, 7)]
+    assert all(abs(a - b) < 1e-9 for a, b in zip(lrs, expected)), lrs
     assert "2 processes x batch 4 = effective batch 8" in res.stderr
     meta = json.loads((run / "final" / "planner_config.json").read_text())
     training = meta["meta"]["training"] if "meta" in meta else meta["training"]

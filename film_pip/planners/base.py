@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from abc import ABC, abstractmethod
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -12,6 +13,28 @@ from pydantic import BaseModel
 from film_pip import registry
 from film_pip.grid import Cell, path_actions
 from film_pip.types import Plan, PlanRequest
+
+
+BUILTIN_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
+
+
+def checkpoint_folder(spec: str, what: str) -> Path:
+    """``planner.checkpoint``: a folder, or ``builtin:NAME`` for a shipped one; it must hold a
+    ``planner_config.json``."""
+    path = BUILTIN_DIR / spec.split(":", 1)[1] if spec.startswith("builtin:") else Path(spec)
+    if not (path / "planner_config.json").is_file():
+        shipped = ", ".join(f"builtin:{d.parent.name}" for d in sorted(BUILTIN_DIR.glob("*/planner_config.json")))
+        raise FileNotFoundError(f"planner.checkpoint={spec!r}: no {what} checkpoint at {path}; train one with "
+                                f"`film-pip train CONFIG` or name a shipped one ({shipped})")
+    return path
+
+
+def required_checkpoint(config: BaseModel, what: str) -> Path:
+    """The checkpoint folder of a planner that cannot plan without one."""
+    if not getattr(config, "checkpoint", None):
+        raise ValueError(f"planner.type={config.type}: set planner.checkpoint (train one with "
+                         f"`film-pip train configs/{config.type}-mo1g.yaml`)")
+    return checkpoint_folder(config.checkpoint, what)
 
 
 class Planner(ABC):

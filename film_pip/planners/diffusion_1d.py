@@ -24,11 +24,10 @@ from film_pip.config import TypedConfig
 from film_pip.grid import in_grid, step_cell
 from film_pip.models.modeling_diffusion_1d import (STOP, GridVector, InverseDynamics, build_unet_1d, cells_to_unit,
                                                    denoise_input, make_scheduler_1d, plan_channels)
-from film_pip.planners.base import Planner
+from film_pip.planners.base import Planner, required_checkpoint
 from film_pip.planners.grid_encoder import grid_observation
 from film_pip.types import Plan, PlanRequest
 
-BUILTIN_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
 SIZES = {"paper": {"embed_dim": 4, "condition_channels": 16, "block_out_channels": [16, 32]},
          "strong": {"embed_dim": 8, "condition_channels": 64, "block_out_channels": [64, 128]}}
 
@@ -52,10 +51,7 @@ class Diffusion1DPlanner(Planner):
                  **_: object):
         super().__init__(config)
         if networks is None:
-            if not config.checkpoint:
-                raise ValueError(f"planner.type={config.type}: set planner.checkpoint (train one with "
-                                 f"`film-pip train configs/{config.type}-mo1g.yaml`)")
-            networks, vocabulary = load_networks(_resolve(config.checkpoint), config.device)
+            networks, vocabulary = load_networks(required_checkpoint(config, "DP / DD"), config.device)
         self.networks, self.vocabulary = networks, list(vocabulary or [])
         self.scheduler: DDIMScheduler = networks.get("scheduler") or make_scheduler_1d()
         self.generator = torch.Generator().manual_seed(config.seed)
@@ -145,14 +141,6 @@ class DDPlanner(Diffusion1DPlanner):
         type: Literal["dd"] = "dd"
 
     config_class = Config
-
-
-def _resolve(spec: str) -> Path:
-    path = BUILTIN_DIR / spec.split(":", 1)[1] if spec.startswith("builtin:") else Path(spec)
-    if not (path / "planner_config.json").is_file():
-        raise FileNotFoundError(f"planner.checkpoint={spec!r}: no DP / DD checkpoint at {path}; train one with "
-                                "`film-pip train CONFIG`")
-    return path
 
 
 def save_networks(networks: dict, vocabulary: list[str], path: str | Path, meta: dict) -> Path:

@@ -27,11 +27,10 @@ from safetensors.torch import load_file, save_file
 
 from film_pip.config import TypedConfig
 from film_pip.grid import step_cell
-from film_pip.planners.base import Planner
+from film_pip.planners.base import Planner, required_checkpoint
 from film_pip.planners.grid_encoder import GridIdEncoderFactory, grid_observation, nearest_move
 from film_pip.types import Plan, PlanRequest
 
-BUILTIN_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
 SIZES = {
     "paper": {"embed_dim": 4, "conv_channels": [16, 16], "fc": [40, 40]},
     "strong": {"embed_dim": 16, "conv_channels": [32, 64], "fc": [256, 256]},
@@ -52,12 +51,11 @@ def _encoder(size: str, vocabulary_size: int) -> GridIdEncoderFactory:
     return GridIdEncoderFactory(vocabulary_size=vocabulary_size, **SIZES[size])
 
 
-def resolve_checkpoint(spec: str) -> Path:
-    path = BUILTIN_DIR / spec.split(":", 1)[1] if spec.startswith("builtin:") else Path(spec)
-    if not (path / "planner_config.json").is_file():
-        raise FileNotFoundError(f"planner.checkpoint={spec!r}: no baseline checkpoint at {path}; train one "
-                                "with `film-pip train CONFIG`")
-    return path
+def _actor_critic(config: OfflineRLConfig, vocabulary_size: int, batch_size: int, learning_rate: float) -> dict:
+    """What d3rlpy's continuous actor-critic algorithms (TD3+BC, IQL) share here: one grid encoder each."""
+    enc = _encoder(config.size, vocabulary_size)
+    return {"batch_size": batch_size, "actor_learning_rate": learning_rate, "critic_learning_rate": learning_rate,
+            "gamma": config.gamma, "tau": config.tau, "actor_encoder_factory": enc, "critic_encoder_factory": enc}
 
 
 class OfflineRLPlanner(Planner):
@@ -71,10 +69,7 @@ class OfflineRLPlanner(Planner):
                  **_: object):
         super().__init__(config)
         if algo is None:
-            if not config.checkpoint:
-                raise ValueError(f"planner.type={config.type}: set planner.checkpoint (train one with "
-                                 f"`film-pip train configs/{config.type}-mo1g.yaml`)")
-            algo, vocabulary = load_algorithm(resolve_checkpoint(config.checkpoint), config.device)
+            algo, vocabulary = load_algorithm(required_checkpoint(config, "baseline"), config.device)
         self.algo, self.vocabulary = algo, list(vocabulary or [])
 
     @classmethod
@@ -150,10 +145,7 @@ class TD3PlusBCPlanner(OfflineRLPlanner):
     def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
         from d3rlpy.algos import TD3PlusBCConfig
 
-        enc = _encoder(config.size, vocabulary_size)
-        return TD3PlusBCConfig(batch_size=batch_size, actor_learning_rate=learning_rate,
-                               critic_learning_rate=learning_rate, gamma=config.gamma, tau=config.tau,
-                               alpha=config.alpha, actor_encoder_factory=enc, critic_encoder_factory=enc)
+        return TD3PlusBCConfig(alpha=config.alpha, **_actor_critic(config, vocabulary_size, batch_size, learning_rate))
 
 
 class IQLPlanner(OfflineRLPlanner):
@@ -170,11 +162,9 @@ class IQLPlanner(OfflineRLPlanner):
     def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
         from d3rlpy.algos import IQLConfig
 
-        enc = _encoder(config.size, vocabulary_size)
-        return IQLConfig(batch_size=batch_size, actor_learning_rate=learning_rate,
-                         critic_learning_rate=learning_rate, gamma=config.gamma, tau=config.tau,
-                         expectile=config.expectile, weight_temp=config.weight_temp,
-                         actor_encoder_factory=enc, critic_encoder_factory=enc, value_encoder_factory=enc)
+        common = _actor_critic(config, vocabulary_size, batch_size, learning_rate)
+        return IQLConfig(expectile=config.expectile, weight_temp=config.weight_temp,
+                         value_encoder_factory=common["critic_encoder_factory"], **common)
 
 
 class DTPlanner(OfflineRLPlanner):

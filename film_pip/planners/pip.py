@@ -12,11 +12,10 @@ from pydantic import Field
 
 from film_pip.config import TypedConfig
 from film_pip.models.pipeline_pip import PIPPipeline
-from film_pip.planners.base import Planner
+from film_pip.planners.base import BUILTIN_DIR, Planner, checkpoint_folder  # noqa: F401 (BUILTIN_DIR: re-exported)
 from film_pip.psi import trace_grid4
 from film_pip.types import VISITED, Plan, PlanRequest
 
-BUILTIN_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
 
 
 class PIPConfig(TypedConfig):
@@ -38,14 +37,7 @@ class PIPConfig(TypedConfig):
 
 
 def resolve_checkpoint(spec: str) -> Path:
-    path = BUILTIN_DIR / spec.split(":", 1)[1] if spec.startswith("builtin:") else Path(spec)
-    if not (path / "planner_config.json").is_file():
-        shipped = ", ".join(f"builtin:{d.parent.name}" for d in sorted(BUILTIN_DIR.glob("*/planner_config.json")))
-        raise FileNotFoundError(
-            f"planner.checkpoint={spec!r}: no PIP checkpoint at {path}; train one with "
-            f"`film-pip train CONFIG` or name a shipped one ({shipped})"
-        )
-    return path
+    return checkpoint_folder(spec, "PIP")
 
 
 def _trail(request: PlanRequest) -> np.ndarray | None:
