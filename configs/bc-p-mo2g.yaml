@@ -18,7 +18,7 @@ onthefly:
   retries: 0
 train:
   output_dir: runs/bc-p-mo2g
-  max_steps: 6000
+  max_steps: 4000
   batch_size: 64
   learning_rate: 0.001
   num_threads: 2

@@ -181,3 +181,25 @@ def test_the_decision_diffuser_starts_at_the_agents_cell(tmp_path):
     obs = torch.from_numpy(grid_observation(request, planner.vocabulary)[None])
     x = planner.sample(obs, torch.tensor([request.agent]), request.shape)
     torch.testing.assert_close(x[0, :, 0], cells_to_unit(torch.tensor(request.agent), *request.shape))
+
+
+def test_the_strong_size_tells_the_encoder_where_the_target_is(tmp_path):
+    from film_pip.planners.grid_encoder import GridIdEncoderFactory
+
+    world = CompileWorld(CompileWorldConfig())
+    ep = world.generate(1, 3, "canonical")[0]
+    obs = grid_observation(CompileTask(ep).plan_request(), world.vocabulary())
+    other = obs.copy()
+    other[1] = next(i for i in np.unique(obs[0]) if i not in (0, obs[1, 0, 0]))  # another label as the target
+    import torch
+
+    enc = GridIdEncoderFactory(vocabulary_size=len(world.vocabulary()), target_match=True).create(obs.shape)
+    width = enc.trunk.convs[0].in_channels
+    assert width == 4 * 8 + 2 * 8 + 2
+    cfg = _cfg(tmp_path, "bc", **{"planner.size": "strong", "train.max_steps": 4, "train.eval_every": 0,
+                                  "train.checkpoint_every": 4})
+    planner = build_planner({"type": "bc", "checkpoint": str(train(cfg, progress=False, log=lambda _: None))})
+    assert len(planner.plan(CompileTask(ep).plan_request()).actions) == 1
+    with torch.no_grad():
+        a, b = enc(torch.from_numpy(obs[None])), enc(torch.from_numpy(other[None]))
+    assert not torch.equal(a, b)

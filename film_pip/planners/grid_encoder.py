@@ -63,13 +63,14 @@ def _mlp(sizes: list[int]) -> nn.Sequential:
 
 class _GridTrunk(nn.Module):
     def __init__(self, shape: tuple[int, int, int], vocabulary_size: int, embed_dim: int,
-                 conv_channels: list[int], extra_inputs: int, fc: list[int]):
+                 conv_channels: list[int], extra_inputs: int, fc: list[int], target_match: bool = False):
         super().__init__()
         _, h, w = shape
+        self.target_match = target_match
         self.labels = nn.Embedding(vocabulary_size + 1, embed_dim)
         self.directions = nn.Embedding(len(COMPASS) + 1, embed_dim)
         convs: list[nn.Module] = []
-        width = 4 * embed_dim
+        width = 4 * embed_dim + (2 * embed_dim + 2 if target_match else 0)
         for c in conv_channels:
             convs += [nn.Conv2d(width, c, 3, padding=1), nn.ReLU()]
             width = c
@@ -82,14 +83,19 @@ class _GridTrunk(nn.Module):
         target = self.labels(ids[:, 1])
         reference = self.labels(ids[:, 2])
         direction = self.directions(ids[:, 3].clamp(max=len(COMPASS)))
-        grid = torch.cat([cells, target, reference, direction], -1).permute(0, 3, 1, 2)
+        parts = [cells, target, reference, direction]
+        if self.target_match:  # where the named objects are: products of the rows, and exact matches
+            parts += [cells * target, cells * reference, (ids[:, 0] == ids[:, 1]).unsqueeze(-1).float(),
+                      ((ids[:, 0] == ids[:, 2]) & (ids[:, 2] > 0)).unsqueeze(-1).float()]
+        grid = torch.cat(parts, -1).permute(0, 3, 1, 2)
         return self.convs(grid).flatten(1)
 
 
 class GridIdEncoder(Encoder):
-    def __init__(self, shape, vocabulary_size: int, embed_dim: int, conv_channels: list[int], fc: list[int]):
+    def __init__(self, shape, vocabulary_size: int, embed_dim: int, conv_channels: list[int], fc: list[int],
+                 target_match: bool = False):
         super().__init__()
-        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, 0, fc)
+        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, 0, fc, target_match)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.trunk.fc(self.trunk.grid_features(x))
@@ -99,9 +105,9 @@ class GridIdEncoderWithAction(EncoderWithAction):
     """The critic's encoder of the continuous-action algorithms: the action joins the grid's features."""
 
     def __init__(self, shape, action_size: int, vocabulary_size: int, embed_dim: int,
-                 conv_channels: list[int], fc: list[int]):
+                 conv_channels: list[int], fc: list[int], target_match: bool = False):
         super().__init__()
-        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, action_size, fc)
+        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, action_size, fc, target_match)
 
     def forward(self, x: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         return self.trunk.fc(torch.cat([self.trunk.grid_features(x), action], 1))
@@ -110,23 +116,27 @@ class GridIdEncoderWithAction(EncoderWithAction):
 @dataclass()
 class GridIdEncoderFactory(EncoderFactory):
     """``vocabulary_size`` label ids, each embedded in ``embed_dim``; 3 x 3 convolutions of
-    ``conv_channels``; fully connected layers of ``fc`` (the last is the feature size)."""
+    ``conv_channels``; fully connected layers of ``fc`` (the last is the feature size). ``target_match``
+    adds, per cell, the product of its row with the target's and the reference's rows and whether it holds
+    them: without it, behaviour cloning on MO1G stayed at chance (cross-entropy ln 4) for 1000 steps, with it
+    the loss fell to 0.89 in 400 (NOTES)."""
 
     vocabulary_size: int = 32
     embed_dim: int = 8
     conv_channels: list[int] = field(default_factory=lambda: [16, 16])
     fc: list[int] = field(default_factory=lambda: [40, 40])
+    target_match: bool = False
 
     def create(self, observation_shape) -> GridIdEncoder:
         return GridIdEncoder(tuple(observation_shape), self.vocabulary_size, self.embed_dim,
-                             list(self.conv_channels), list(self.fc))
+                             list(self.conv_channels), list(self.fc), self.target_match)
 
     def create_with_action(self, observation_shape, action_size: int,
                            discrete_action: bool = False) -> GridIdEncoderWithAction:
         if discrete_action:
             raise ValueError("the grid encoder's critic takes continuous actions only")
         return GridIdEncoderWithAction(tuple(observation_shape), action_size, self.vocabulary_size,
-                                       self.embed_dim, list(self.conv_channels), list(self.fc))
+                                       self.embed_dim, list(self.conv_channels), list(self.fc), self.target_match)
 
     @staticmethod
     def get_type() -> str:

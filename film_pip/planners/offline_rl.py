@@ -7,7 +7,8 @@ obstacle is refused and counted, as for every planner). BC and CQL use d3rlpy's 
 direction of the move, decoded to the nearest of the four moves. Training: film_pip/offline_training.py.
 
 Sizes (``planner.size``): "paper", the paper's appendix (2 convolutions of 16 channels, 2 fully connected
-layers of 40, lr 1e-3, gamma 0.99, tau 0.001); "strong", the largest that trains in PIP's CPU budget.
+layers of 40, lr 1e-3, gamma 0.99, tau 0.001); "strong", larger and told per cell where the named
+objects are (``target_match``), within the CPU budget.
 A checkpoint folder holds ``planner_config.json`` (d3rlpy's own serialized config and film-pip's fields)
 and ``model.safetensors`` (the networks, fp16).
 """
@@ -33,7 +34,7 @@ from film_pip.types import Plan, PlanRequest
 
 SIZES = {
     "paper": {"embed_dim": 4, "conv_channels": [16, 16], "fc": [40, 40]},
-    "strong": {"embed_dim": 16, "conv_channels": [32, 64], "fc": [256, 256]},
+    "strong": {"embed_dim": 16, "conv_channels": [32, 64], "fc": [256, 256], "target_match": True},
 }
 
 
@@ -105,6 +106,10 @@ class OfflineRLPlanner(Planner):
 class BCPlanner(OfflineRLPlanner):
     class Config(OfflineRLConfig):
         type: Literal["bc"] = "bc"
+        # d3rlpy 2.8's DiscreteBC squares the policy's normalised log-probabilities for this penalty, so its
+        # default 0.5 holds the policy at uniform: on the MO1G data the imitation loss stayed at ln 4 for
+        # 1000 steps (NOTES). 0 is the plain cross-entropy of behaviour cloning.
+        beta: float = Field(0.0, ge=0, description="d3rlpy DiscreteBC's logit penalty (0: plain cross-entropy)")
 
     config_class = Config
 
@@ -112,7 +117,7 @@ class BCPlanner(OfflineRLPlanner):
     def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
         from d3rlpy.algos import DiscreteBCConfig
 
-        return DiscreteBCConfig(batch_size=batch_size, learning_rate=learning_rate,
+        return DiscreteBCConfig(batch_size=batch_size, learning_rate=learning_rate, beta=config.beta,
                                 encoder_factory=_encoder(config.size, vocabulary_size))
 
 
