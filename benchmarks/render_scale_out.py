@@ -54,4 +54,14 @@ def scale_out_tables() -> list[str]:
         out += ["", "Held-out executed SR during training (128 episodes): " + "; ".join(
             f"step {s}: {ev1[s].get('executed_sr')} / {ev2[s].get('executed_sr')}" for s in ev1 if s in ev2) +
             " (one process / two).", ""]
+    two = RESULTS / "runs" / "scale-out-mo1g-2proc-checkpoint.summary.json"
+    one = RESULTS / "runs" / "scale-out-mo1g.jsonl"
+    if two.is_file() and one.is_file():
+        s = _load(two)
+        rows = [json.loads(line) for line in one.read_text().splitlines() if line.strip()]
+        out += [f"The two-process checkpoint on the {s['episodes']} episodes of "
+                "`benchmarks/episodes/mo1g-canonical-n1000-seed100.jsonl`: executed SR "
+                f"{s['executed_sr']:.1f} %, path F1 {s['path_f1']:.2f} "
+                "(`benchmarks/results/runs/scale-out-mo1g-2proc-checkpoint.jsonl`); the shipped one-process "
+                f"checkpoint on the same episodes: {100 * sum(r['success'] for r in rows) / len(rows):.1f} %.", ""]
     return out

@@ -118,8 +118,9 @@ class GridIdEncoderFactory(EncoderFactory):
     """``vocabulary_size`` label ids, each embedded in ``embed_dim``; 3 x 3 convolutions of
     ``conv_channels``; fully connected layers of ``fc`` (the last is the feature size). ``target_match``
     adds, per cell, the product of its row with the target's and the reference's rows and whether it holds
-    them: without it, behaviour cloning on MO1G stayed at chance (cross-entropy ln 4) for 1000 steps, with it
-    the loss fell to 0.89 in 400 (NOTES)."""
+    them, so that the first convolution can see where the named objects are. Behaviour cloning on MO1G still
+    sits at chance (cross-entropy ln 4) for hundreds of steps with this trunk and leaves it only for some
+    seeds (benchmarks/NOTES.md, issue 33)."""
 
     vocabulary_size: int = 32
     embed_dim: int = 8
