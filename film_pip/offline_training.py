@@ -78,7 +78,7 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
     dataset = _dataset(cfg, world, planner_cls, out, log)
     vocabulary = world.vocabulary()
     d3rlpy.seed(tc.seed)
-    algo = planner_cls.algorithm_config(cfg.planner, len(vocabulary), tc.batch_size,
+    algo = planner_cls.algorithm_config(cfg.planner, vocabulary, tc.batch_size,
                                         tc.learning_rate).create(device=cfg.planner.device)
     algo.build_with_dataset(dataset)
     ckpt = Checkpointer(out)

@@ -62,20 +62,32 @@ def _mlp(sizes: list[int]) -> nn.Sequential:
 
 
 class _GridTrunk(nn.Module):
+    """Embedded ids -> 3 x 3 convolutions -> features. With ``neighbour_scores`` the convolutions are dilated
+    (1, 2, 4, 8, ...: they see the whole grid), end in one score per cell, and the features are an MLP of the
+    scores of the agent's four neighbour cells (up, down, left, right; 0 off the grid) and whether each lies
+    on the grid; otherwise the
+    convolutions' output is flattened into the MLP."""
+
     def __init__(self, shape: tuple[int, int, int], vocabulary_size: int, embed_dim: int,
-                 conv_channels: list[int], extra_inputs: int, fc: list[int], target_match: bool = False):
+                 conv_channels: list[int], extra_inputs: int, fc: list[int], target_match: bool = False,
+                 agent_id: int = 0, neighbour_scores: bool = False):
         super().__init__()
         _, h, w = shape
-        self.target_match = target_match
+        if neighbour_scores and not agent_id:
+            raise ValueError("neighbour_scores needs the agent's label id (agent_id)")
+        self.target_match, self.agent_id, self.neighbour_scores = target_match, agent_id, neighbour_scores
         self.labels = nn.Embedding(vocabulary_size + 1, embed_dim)
         self.directions = nn.Embedding(len(COMPASS) + 1, embed_dim)
         convs: list[nn.Module] = []
         width = 4 * embed_dim + (2 * embed_dim + 2 if target_match else 0)
-        for c in conv_channels:
-            convs += [nn.Conv2d(width, c, 3, padding=1), nn.ReLU()]
+        for k, c in enumerate(conv_channels):
+            d = 2 ** k if neighbour_scores and k < len(conv_channels) - 1 else 1
+            convs += [nn.Conv2d(width, c, 3, padding=d, dilation=d), nn.ReLU()]
             width = c
+        if neighbour_scores:
+            convs.append(nn.Conv2d(width, 1, 1))
         self.convs = nn.Sequential(*convs)
-        self.fc = _mlp([width * h * w + extra_inputs, *fc])
+        self.fc = _mlp([(8 if neighbour_scores else width * h * w) + extra_inputs, *fc])
 
     def grid_features(self, x: torch.Tensor) -> torch.Tensor:
         ids = x.long()
@@ -87,15 +99,25 @@ class _GridTrunk(nn.Module):
         if self.target_match:  # where the named objects are: products of the rows, and exact matches
             parts += [cells * target, cells * reference, (ids[:, 0] == ids[:, 1]).unsqueeze(-1).float(),
                       ((ids[:, 0] == ids[:, 2]) & (ids[:, 2] > 0)).unsqueeze(-1).float()]
-        grid = torch.cat(parts, -1).permute(0, 3, 1, 2)
-        return self.convs(grid).flatten(1)
+        out = self.convs(torch.cat(parts, -1).permute(0, 3, 1, 2))
+        if not self.neighbour_scores:
+            return out.flatten(1)
+        score = torch.nn.functional.pad(out[:, 0], (1, 1, 1, 1))
+        inside = torch.nn.functional.pad(torch.ones_like(out[:, 0]), (1, 1, 1, 1))
+        h, w = ids.shape[-2:]
+        flat = (ids[:, 0] == self.agent_id).flatten(1).float().argmax(1)  # the agent's cell (0 if none)
+        r, c = flat // w + 1, flat % w + 1
+        b = torch.arange(ids.shape[0], device=ids.device)
+        around = [(r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)]
+        return torch.stack([score[b, i, j] for i, j in around] + [inside[b, i, j] for i, j in around], 1)
 
 
 class GridIdEncoder(Encoder):
     def __init__(self, shape, vocabulary_size: int, embed_dim: int, conv_channels: list[int], fc: list[int],
-                 target_match: bool = False):
+                 target_match: bool = False, agent_id: int = 0, neighbour_scores: bool = False):
         super().__init__()
-        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, 0, fc, target_match)
+        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, 0, fc, target_match, agent_id,
+                                neighbour_scores)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.trunk.fc(self.trunk.grid_features(x))
@@ -105,9 +127,11 @@ class GridIdEncoderWithAction(EncoderWithAction):
     """The critic's encoder of the continuous-action algorithms: the action joins the grid's features."""
 
     def __init__(self, shape, action_size: int, vocabulary_size: int, embed_dim: int,
-                 conv_channels: list[int], fc: list[int], target_match: bool = False):
+                 conv_channels: list[int], fc: list[int], target_match: bool = False, agent_id: int = 0,
+                 neighbour_scores: bool = False):
         super().__init__()
-        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, action_size, fc, target_match)
+        self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, action_size, fc, target_match,
+                                agent_id, neighbour_scores)
 
     def forward(self, x: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         return self.trunk.fc(torch.cat([self.trunk.grid_features(x), action], 1))
@@ -118,26 +142,32 @@ class GridIdEncoderFactory(EncoderFactory):
     """``vocabulary_size`` label ids, each embedded in ``embed_dim``; 3 x 3 convolutions of
     ``conv_channels``; fully connected layers of ``fc`` (the last is the feature size). ``target_match``
     adds, per cell, the product of its row with the target's and the reference's rows and whether it holds
-    them, so that the first convolution can see where the named objects are. Behaviour cloning on MO1G still
-    sits at chance (cross-entropy ln 4) for hundreds of steps with this trunk and leaves it only for some
-    seeds (benchmarks/NOTES.md, issue 33)."""
+    them, so that the first convolution can see where the named objects are. ``neighbour_scores`` (with the
+    agent's id, ``agent_id``) makes the trunk fully convolutional, scoring every cell and reading the agent's
+    four neighbours: with the flattened trunk behaviour cloning on MO1G sat at chance (cross-entropy ln 4)
+    for 1000 steps and left it only for some seeds; with the neighbour scores both seeds left it within 300
+    steps (benchmarks/NOTES.md, issue 33)."""
 
     vocabulary_size: int = 32
     embed_dim: int = 8
     conv_channels: list[int] = field(default_factory=lambda: [16, 16])
     fc: list[int] = field(default_factory=lambda: [40, 40])
     target_match: bool = False
+    agent_id: int = 0
+    neighbour_scores: bool = False
 
     def create(self, observation_shape) -> GridIdEncoder:
         return GridIdEncoder(tuple(observation_shape), self.vocabulary_size, self.embed_dim,
-                             list(self.conv_channels), list(self.fc), self.target_match)
+                             list(self.conv_channels), list(self.fc), self.target_match, self.agent_id,
+                             self.neighbour_scores)
 
     def create_with_action(self, observation_shape, action_size: int,
                            discrete_action: bool = False) -> GridIdEncoderWithAction:
         if discrete_action:
             raise ValueError("the grid encoder's critic takes continuous actions only")
         return GridIdEncoderWithAction(tuple(observation_shape), action_size, self.vocabulary_size,
-                                       self.embed_dim, list(self.conv_channels), list(self.fc), self.target_match)
+                                       self.embed_dim, list(self.conv_channels), list(self.fc), self.target_match,
+                                       self.agent_id, self.neighbour_scores)
 
     @staticmethod
     def get_type() -> str:

@@ -30,11 +30,12 @@ from film_pip.config import TypedConfig
 from film_pip.grid import step_cell
 from film_pip.planners.base import Planner, required_checkpoint
 from film_pip.planners.grid_encoder import GridIdEncoderFactory, grid_observation, nearest_move
-from film_pip.types import Plan, PlanRequest
+from film_pip.types import AGENT, Plan, PlanRequest
 
 SIZES = {
     "paper": {"embed_dim": 4, "conv_channels": [16, 16], "fc": [40, 40]},
-    "strong": {"embed_dim": 16, "conv_channels": [32, 64], "fc": [256, 256], "target_match": True},
+    "strong": {"embed_dim": 16, "conv_channels": [32, 32, 32, 32, 32], "fc": [256, 256], "target_match": True,
+               "neighbour_scores": True},
 }
 
 
@@ -48,13 +49,14 @@ class OfflineRLConfig(TypedConfig):
     device: str = "cpu"
 
 
-def _encoder(size: str, vocabulary_size: int) -> GridIdEncoderFactory:
-    return GridIdEncoderFactory(vocabulary_size=vocabulary_size, **SIZES[size])
+def _encoder(size: str, vocabulary: list[str]) -> GridIdEncoderFactory:
+    agent = vocabulary.index(AGENT) + 1 if AGENT in vocabulary else 0
+    return GridIdEncoderFactory(vocabulary_size=len(vocabulary), agent_id=agent, **SIZES[size])
 
 
-def _actor_critic(config: OfflineRLConfig, vocabulary_size: int, batch_size: int, learning_rate: float) -> dict:
+def _actor_critic(config: OfflineRLConfig, vocabulary: list[str], batch_size: int, learning_rate: float) -> dict:
     """What d3rlpy's continuous actor-critic algorithms (TD3+BC, IQL) share here: one grid encoder each."""
-    enc = _encoder(config.size, vocabulary_size)
+    enc = _encoder(config.size, vocabulary)
     return {"batch_size": batch_size, "actor_learning_rate": learning_rate, "critic_learning_rate": learning_rate,
             "gamma": config.gamma, "tau": config.tau, "actor_encoder_factory": enc, "critic_encoder_factory": enc}
 
@@ -75,7 +77,7 @@ class OfflineRLPlanner(Planner):
 
     @classmethod
     @abstractmethod
-    def algorithm_config(cls, config: OfflineRLConfig, vocabulary_size: int, batch_size: int,
+    def algorithm_config(cls, config: OfflineRLConfig, vocabulary: list[str], batch_size: int,
                          learning_rate: float) -> Any:
         """The d3rlpy algorithm's config (``.create(device)`` builds it)."""
 
@@ -114,11 +116,11 @@ class BCPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
         from d3rlpy.algos import DiscreteBCConfig
 
         return DiscreteBCConfig(batch_size=batch_size, learning_rate=learning_rate, beta=config.beta,
-                                encoder_factory=_encoder(config.size, vocabulary_size))
+                                encoder_factory=_encoder(config.size, vocabulary))
 
 
 class CQLPlanner(OfflineRLPlanner):
@@ -129,12 +131,12 @@ class CQLPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
         from d3rlpy.algos import DiscreteCQLConfig
 
         return DiscreteCQLConfig(batch_size=batch_size, learning_rate=learning_rate, gamma=config.gamma,
                                  alpha=config.alpha, target_update_interval=max(1, round(1 / config.tau)),
-                                 encoder_factory=_encoder(config.size, vocabulary_size))
+                                 encoder_factory=_encoder(config.size, vocabulary))
 
 
 class TD3PlusBCPlanner(OfflineRLPlanner):
@@ -147,10 +149,10 @@ class TD3PlusBCPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
         from d3rlpy.algos import TD3PlusBCConfig
 
-        return TD3PlusBCConfig(alpha=config.alpha, **_actor_critic(config, vocabulary_size, batch_size, learning_rate))
+        return TD3PlusBCConfig(alpha=config.alpha, **_actor_critic(config, vocabulary, batch_size, learning_rate))
 
 
 class IQLPlanner(OfflineRLPlanner):
@@ -164,10 +166,10 @@ class IQLPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
         from d3rlpy.algos import IQLConfig
 
-        common = _actor_critic(config, vocabulary_size, batch_size, learning_rate)
+        common = _actor_critic(config, vocabulary, batch_size, learning_rate)
         return IQLConfig(expectile=config.expectile, weight_temp=config.weight_temp,
                          value_encoder_factory=common["critic_encoder_factory"], **common)
 
@@ -188,11 +190,11 @@ class DTPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary_size, batch_size, learning_rate):
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
         from d3rlpy.algos import DiscreteDecisionTransformerConfig
 
         return DiscreteDecisionTransformerConfig(
-            batch_size=batch_size, learning_rate=learning_rate, encoder_factory=_encoder(config.size, vocabulary_size),
+            batch_size=batch_size, learning_rate=learning_rate, encoder_factory=_encoder(config.size, vocabulary),
             context_size=config.context_size, num_layers=config.num_layers, num_heads=config.num_heads,
             max_timestep=config.max_timestep)
 
