@@ -29,7 +29,7 @@ from film_pip.grid import step_cell
 from film_pip.models.modeling_diffusion_1d import MOVES, STOP, cells_to_unit, denoise_input, make_scheduler_1d
 from film_pip.planners.diffusion_1d import save_networks
 from film_pip.planners.grid_encoder import grid_observation
-from film_pip.run_folder import Checkpointer, refuse_to_overwrite, resume_point
+from film_pip.run_folder import Checkpointer, cached, open_run_folder, resume_point
 
 
 def sequence_examples(rollouts: Iterable[list], vocabulary: list[str], horizon: int) -> dict[str, np.ndarray]:
@@ -74,26 +74,26 @@ def diffusion_1d_loss(kind: str, nets: dict, batch: dict[str, torch.Tensor], sch
 def _examples(cfg: ExperimentConfig, world: Any, out: Path, log: Callable) -> dict[str, np.ndarray]:
     key = json.dumps({"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
                       "horizon": cfg.planner.horizon}, sort_keys=True)
-    path, key_file = out / "examples.safetensors", out / "examples.key.json"
-    if path.is_file() and key_file.is_file() and key_file.read_text() == key:
-        return load_file(str(path))
     started = time.perf_counter()
-    data = sequence_examples(world.expert_rollouts(cfg.data, log=log), world.vocabulary(), cfg.planner.horizon)
+    data, built = cached(out / "examples.safetensors", key,
+                         lambda: sequence_examples(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
+                                                   cfg.planner.horizon),
+                         _save_examples, lambda path: load_file(str(path)))
+    if built:
+        log(f"built {len(data['obs'])} examples in {time.perf_counter() - started:.1f}s ({out / 'examples.safetensors'})")
+    return data
+
+
+def _save_examples(data: dict[str, np.ndarray], path: Path) -> None:
     tmp = path.with_name(path.name + ".tmp")
     save_file(data, str(tmp))
     tmp.replace(path)
-    key_file.write_text(key)
-    log(f"built {len(data['obs'])} examples in {time.perf_counter() - started:.1f}s ({path})")
-    return data
 
 
 def train_diffusion_1d(cfg: ExperimentConfig, planner_cls: type, resume: bool = False, overwrite: bool = False,
                        log: Callable[[str], None] = print, progress: bool = True) -> Path:
     tc = cfg.train
-    out = Path(tc.output_dir)
-    refuse_to_overwrite(out, resume, overwrite, log)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "config.yaml").write_text(dump_config(cfg))
+    out = open_run_folder(Path(tc.output_dir), dump_config(cfg), resume, overwrite, log)
     if tc.num_threads:
         torch.set_num_threads(tc.num_threads)
     torch.manual_seed(tc.seed)
@@ -130,15 +130,17 @@ def train_diffusion_1d(cfg: ExperimentConfig, planner_cls: type, resume: bool = 
         running.append(loss.item())
         done = step + 1
         wall = wall_before + time.perf_counter() - started
-        with open(out / "log.jsonl", "a") as f:
-            if done % 25 == 0:
-                f.write(json.dumps({"step": done, "loss": round(float(np.mean(running)), 6),
-                                    "wall_seconds": round(wall, 1)}) + "\n")
-                running = []
-            if tc.eval_every and done % tc.eval_every == 0:
-                curve = _eval_ema(planner_cls, cfg, nets, params, ema, vocabulary, world)
-                f.write(json.dumps({"eval": {"step": done, "wall_seconds": round(wall, 1), **curve}}) + "\n")
-                log(f"step {done}: {curve}")
+        rows = []
+        if done % 25 == 0:
+            rows.append({"step": done, "loss": round(float(np.mean(running)), 6), "wall_seconds": round(wall, 1)})
+            running = []
+        if tc.eval_every and done % tc.eval_every == 0:
+            curve = _eval_ema(planner_cls, cfg, nets, params, ema, vocabulary, world)
+            rows.append({"eval": {"step": done, "wall_seconds": round(wall, 1), **curve}})
+            log(f"step {done}: {curve}")
+        if rows:  # the log is opened only for the steps that write to it
+            with open(out / "log.jsonl", "a") as f:
+                f.write("".join(json.dumps(r) + "\n" for r in rows))
         if done % tc.checkpoint_every == 0 or done == tc.max_steps:
             ckpt.save(done, modules, optimizer, lr_scheduler, ema, {"wall_seconds": round(wall, 1)})
     wall = wall_before + time.perf_counter() - started

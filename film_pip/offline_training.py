@@ -19,7 +19,7 @@ from typing import Any, Callable
 from film_pip import registry
 from film_pip.config import ExperimentConfig, dump_config
 from film_pip.offline_dataset import expert_dataset, load_dataset, save_dataset
-from film_pip.run_folder import Checkpointer, refuse_to_overwrite, resume_point
+from film_pip.run_folder import Checkpointer, cached, open_run_folder, resume_point
 
 
 def _metrics_adapter(store: dict):
@@ -42,16 +42,15 @@ def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, lo
     key = json.dumps({"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
                       "continuous": planner_cls.continuous, "step_reward": cfg.planner.step_reward},
                      sort_keys=True)
-    path, key_file = out / "dataset.h5", out / "dataset.key.json"
-    if path.is_file() and key_file.is_file() and key_file.read_text() == key:
-        return load_dataset(path)
     started = time.perf_counter()
-    dataset = expert_dataset(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
-                             continuous=planner_cls.continuous, step_reward=cfg.planner.step_reward)
-    save_dataset(dataset, path)
-    key_file.write_text(key)
-    log(f"built {dataset.transition_count} transitions of {len(dataset.episodes)} expert rollouts in "
-        f"{time.perf_counter() - started:.1f}s ({path})")
+    dataset, built = cached(out / "dataset.h5", key,
+                            lambda: expert_dataset(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
+                                                   continuous=planner_cls.continuous,
+                                                   step_reward=cfg.planner.step_reward),
+                            save_dataset, load_dataset)
+    if built:
+        log(f"built {dataset.transition_count} transitions of {len(dataset.episodes)} expert rollouts in "
+            f"{time.perf_counter() - started:.1f}s ({out / 'dataset.h5'})")
     return dataset
 
 
@@ -65,10 +64,7 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
     # d3rlpy logs every fit's dataset and parameters at info level; the run's own log says what matters
     structlog.configure(wrapper_class=structlog.make_filtering_bound_logger(logging.WARNING))
     tc = cfg.train
-    out = Path(tc.output_dir)
-    refuse_to_overwrite(out, resume, overwrite, log)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "config.yaml").write_text(dump_config(cfg))
+    out = open_run_folder(Path(tc.output_dir), dump_config(cfg), resume, overwrite, log)
     world = registry.worlds.get(cfg.world.type)(cfg.world)
     world.require("expert_rollouts", f"train (planner.type={cfg.planner.type})")
     if tc.num_threads:

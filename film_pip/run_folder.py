@@ -7,11 +7,13 @@ import json
 import os
 import shutil
 from pathlib import Path
-from typing import Callable
+from typing import Callable, TypeVar
 
 import torch
 from diffusers.training_utils import EMAModel
 from safetensors.torch import load_file, save_file
+
+T = TypeVar("T")
 
 
 def _state_tensors(modules: list[torch.nn.Module]) -> dict[str, torch.Tensor]:
@@ -43,6 +45,28 @@ def refuse_to_overwrite(out: Path, resume: bool, overwrite: bool = False, log: C
     elif held:
         raise RunFolderError(f"train.output_dir={out} already holds a run ({', '.join(held)}): pass --resume to "
                              "continue it, --overwrite to delete it, or set another train.output_dir")
+
+
+def open_run_folder(out: Path, config_text: str, resume: bool, overwrite: bool, log: Callable = print) -> Path:
+    """A run folder to train into: refused over an earlier run (``refuse_to_overwrite``), made, and given the
+    run's ``config.yaml``."""
+    refuse_to_overwrite(out, resume, overwrite, log)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(config_text)
+    return out
+
+
+def cached(path: Path, key: str, build: Callable[[], T], save: Callable[[T, Path], None],
+           load: Callable[[Path], T]) -> tuple[T, bool]:
+    """``path``'s contents if ``<stem>.key.json`` beside it holds ``key``; else ``build()``, saved there
+    (with its key after it, so a kill mid-save leaves no valid cache). (value, whether it was built)."""
+    key_file = path.with_suffix(".key.json")
+    if path.is_file() and key_file.is_file() and key_file.read_text() == key:
+        return load(path), False
+    value = build()
+    save(value, path)
+    key_file.write_text(key)
+    return value, True
 
 
 def trim_log(path: Path, step: int) -> None:

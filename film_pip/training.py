@@ -28,7 +28,7 @@ from film_pip import registry
 from film_pip.config import ExperimentConfig, TrainConfig, dump_config, stage_config
 from film_pip.data import PlanDataset
 from film_pip.models.pipeline_pip import UNCONDITIONAL, PIPPipeline, num_parameters
-from film_pip.run_folder import Checkpointer, RunFolderError, refuse_to_overwrite, resume_point, trim_log  # noqa: F401
+from film_pip.run_folder import Checkpointer, RunFolderError, open_run_folder, resume_point, trim_log  # noqa: F401
 from film_pip.text_encoders import build_text_encoder
 
 logger = logging.getLogger(__name__)
@@ -244,9 +244,7 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
         progress = False
     out = Path(tc.output_dir)
     if main_process:
-        refuse_to_overwrite(out, resume, overwrite, log)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "config.yaml").write_text(dump_config(cfg))
+        open_run_folder(out, dump_config(cfg), resume, overwrite, log)
     accelerator.wait_for_everyone()
     world = registry.worlds.get(cfg.world.type)(cfg.world)
     with accelerator.main_process_first():  # the main process builds the cached data set, the others read it
