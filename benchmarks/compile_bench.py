@@ -26,6 +26,7 @@ import torch
 from adapters.compile.world import CompileWorld
 from film_pip.config import load_config
 from film_pip.planners import build_planner
+from film_pip.planners.base import checkpoint_folder
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -76,8 +77,10 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict
                              output=out, progress=True)
     summary["wall_seconds"] = round(time.perf_counter() - started, 1)
     if cfg.planner.type in BASELINES.values():  # its training: steps, time, transitions (from the checkpoint)
-        ckpt = Path(cfg.planner.checkpoint)
-        meta = json.loads(((ckpt if ckpt.is_absolute() else ROOT / ckpt) / "planner_config.json").read_text())
+        ckpt = cfg.planner.checkpoint
+        folder = checkpoint_folder(ckpt if ckpt.startswith("builtin:") or Path(ckpt).is_absolute() else
+                                   str(ROOT / ckpt), "baseline")
+        meta = json.loads((folder / "planner_config.json").read_text())
         summary["training"] = meta.get("training", {})
     summary["command"] = (f"film-pip eval {config} {' '.join(overrides)} --episodes {episodes.relative_to(ROOT)} "
                           f"--output {tag}.jsonl").replace("  ", " ")

@@ -37,6 +37,8 @@ DEFAULT_SEED = 500
 COLUMNS = [("single", "stack"), ("single", "rearrange"), ("multi", "stack"), ("multi", "rearrange")]
 ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
     "BC w/ one-hot": ("configs/kuka-bc.yaml", [], "simple"),
+    # d3rlpy's DiscreteCQL over pick-and-place moves, on the same one-hot constraints (issue 33)
+    "CQL w/ one-hot": ("configs/kuka-cql.yaml", [], "simple"),
     "PIP w/ one-hot": ("configs/kuka-{task}-onehot.yaml", [], "simple"),
     "PIP w/ SI": ("configs/kuka-{task}.yaml", [], "simple"),
     "PIP w/ CI, paper protocol": ("configs/kuka-{task}.yaml", [], "complex"),

@@ -32,6 +32,7 @@ for _setting, _rows in {  # the paper's baselines (its Table 2), beside our rows
                "DD": (0.0, 8.99, 3.69, 82.53, 7.06)},
 }.items():
     PAPER_T2[_setting].update(_rows)
+BASELINE_LABELS = ("BC", "CQL", "TD3+BC", "IQL", "DT", "DP", "DD")
 PAPER_T5 = {"1-shot": (28.60, 4.05, 31.07, 33.16, 32.08), "2-shot": (54.70, 2.33, 47.97, 51.52, 49.68),
             "on-the-fly": (99.90, 0.002, 93.34, 96.48, 94.88)}
 PAPER_T1 = {  # Table 1 of the paper (full ALFRED tasks, so not the same measure as navigation subgoals)
@@ -73,6 +74,30 @@ def quality_table(rows: dict, paper: dict | None = None) -> list[str]:
 def _trained(r: dict) -> str:
     t = r.get("training")
     return f"; trained {t['steps']} steps in {t['wall_seconds'] / 60:.1f} min" if t else ""
+
+
+def baseline_margin(rows: dict) -> list[str]:
+    """PIP's margin over the best Table 2 baseline measured, in executed SR and path F1, said plainly."""
+    base = {n: r for n, r in rows.items() if n.split(" (")[0] in BASELINE_LABELS}
+    if "PIP" not in rows or not base:
+        return []
+    pip = rows["PIP"]
+    best_sr = max(base, key=lambda n: (base[n]["executed_sr"], base[n]["path_f1"]))
+    best_f1 = max(base, key=lambda n: base[n]["path_f1"])
+    d_sr = pip["executed_sr"] - base[best_sr]["executed_sr"]
+    d_f1 = pip["path_f1"] - base[best_f1]["path_f1"]
+    verdict = ("a baseline matches PIP" if abs(d_sr) <= 1.0 else
+               "PIP is ahead" if d_sr > 0 else "a baseline is ahead of PIP")
+    return ["", f"PIP's margin over the best of the {len(base)} baseline rows measured here: "
+            f"**{d_sr:+.1f} pp executed SR** (PIP {pip['executed_sr']:.1f} against {best_sr} "
+            f"{base[best_sr]['executed_sr']:.1f}) and **{d_f1:+.1f} path F1** (PIP {pip['path_f1']:.1f} against "
+            f"{best_f1} {base[best_f1]['path_f1']:.1f}): {verdict} (within 1 pp counts as a match).", "",
+            "Baseline rows: each trained by `film-pip train configs/<baseline>-<setting>.yaml` (the \"paper\" "
+            "size with `planner.size=paper`) within 30 minutes on the 2 cores (its steps and minutes are in the "
+            "commands below); the step budgets and sizes were fixed before any reported episode was played, the "
+            "learning curves ran on 128 episodes of seed 10001, never reported. TD3+BC and IQL act in a 2-D "
+            "continuous direction, decoded to the nearest of the four moves. Refused moves: a policy's move into "
+            "a known obstacle, refused by the runner; it ends the episode (unsuccessful)."]
 
 
 def commands(rows: dict) -> list[str]:
@@ -386,7 +411,8 @@ def main() -> None:
         if t2:
             lines += [f"## Table 2 analog: {setting.upper()} ({t2['episodes']} episodes)", "",
                       f"Command: `{t2['command']}` · machine: {t2['machine']} · {t2['date']}", ""]
-            lines += quality_table(t2["rows"], PAPER_T2[setting]) + commands(t2["rows"]) + [""]
+            lines += quality_table(t2["rows"], PAPER_T2[setting]) + baseline_margin(t2["rows"])
+            lines += commands(t2["rows"]) + [""]
     t5 = _load("table5")
     if t5:
         lines += [f"## Table 5 analog: P-MO2G planning modes ({t5['episodes']} episodes)", "",

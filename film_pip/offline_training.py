@@ -38,15 +38,23 @@ def _metrics_adapter(store: dict):
     return KeepFactory()
 
 
+def _export(cfg: ExperimentConfig, world: Any, planner_cls: type, log: Callable):
+    """The world's expert data as d3rlpy's ``MDPDataset``: the grid moves, or the planner's own export
+    (the pick-and-place baselines)."""
+    if planner_cls.capability == "expert_rollouts":
+        return expert_dataset(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
+                              continuous=planner_cls.continuous, step_reward=cfg.planner.step_reward)
+    return planner_cls.export(world, cfg, log)
+
+
 def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, log: Callable):
-    key = json.dumps({"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
-                      "continuous": planner_cls.continuous, "step_reward": cfg.planner.step_reward},
-                     sort_keys=True)
+    fields = {"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
+              "continuous": planner_cls.continuous, "step_reward": cfg.planner.step_reward}
+    if planner_cls.capability != "expert_rollouts":  # another kind of data (the grid runs keep their key)
+        fields["capability"] = planner_cls.capability
+    key = json.dumps(fields, sort_keys=True)
     started = time.perf_counter()
-    dataset, built = cached(out / "dataset.h5", key,
-                            lambda: expert_dataset(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
-                                                   continuous=planner_cls.continuous,
-                                                   step_reward=cfg.planner.step_reward),
+    dataset, built = cached(out / "dataset.h5", key, lambda: _export(cfg, world, planner_cls, log),
                             save_dataset, load_dataset)
     if built:
         log(f"built {dataset.transition_count} transitions of {len(dataset.episodes)} expert rollouts in "
@@ -66,16 +74,17 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
     tc = cfg.train
     out = open_run_folder(Path(tc.output_dir), dump_config(cfg), resume, overwrite, log)
     world = registry.worlds.get(cfg.world.type)(cfg.world)
-    world.require("expert_rollouts", f"train (planner.type={cfg.planner.type})")
+    world.require(planner_cls.capability, f"train (planner.type={cfg.planner.type})")
     if tc.num_threads:
         import torch
 
         torch.set_num_threads(tc.num_threads)
     dataset = _dataset(cfg, world, planner_cls, out, log)
     vocabulary = world.vocabulary()
+    extras = planner_cls.world_extras(world)
     d3rlpy.seed(tc.seed)
-    algo = planner_cls.algorithm_config(cfg.planner, vocabulary, tc.batch_size,
-                                        tc.learning_rate).create(device=cfg.planner.device)
+    algo = planner_cls.algorithm_config(cfg.planner, vocabulary, tc.batch_size, tc.learning_rate,
+                                        **extras).create(device=cfg.planner.device)
     algo.build_with_dataset(dataset)
     ckpt = Checkpointer(out)
     start, wall_before = 0, 0.0
@@ -101,7 +110,7 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
         with open(out / "log.jsonl", "a") as f:
             f.write(json.dumps({"step": step, **metrics, "wall_seconds": round(wall, 1)}) + "\n")
             if tc.eval_every:
-                planner = planner_cls(cfg.planner, algo=algo, vocabulary=vocabulary)
+                planner = planner_cls(cfg.planner, algo=algo, vocabulary=vocabulary, **extras)
                 curve = world.quick_eval(planner, tc.eval_episodes, seed=10_000 + cfg.data.seed, otf=cfg.onthefly)
                 f.write(json.dumps({"eval": {"step": step, "wall_seconds": round(wall, 1), **curve}}) + "\n")
                 log(f"step {step}: {curve}")
@@ -110,6 +119,6 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
     wall = wall_before + time.perf_counter() - started
     final = save_algorithm(algo, vocabulary, out / "final",
                            meta={"training": {"steps": tc.max_steps, "wall_seconds": round(wall, 1),
-                                              "transitions": dataset.transition_count}})
+                                              "transitions": dataset.transition_count}, **extras})
     log(f"trained {tc.max_steps} steps in {wall / 60:.1f} min -> {final}")
     return final

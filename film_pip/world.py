@@ -16,6 +16,8 @@ run           ``run(planner, output, ...)``: recorded episodes (``film-pip run``
 train         ``train(cfg, resume, log, progress)``: a part of the world (``train.target: world``)
 demo          ``demo(out_dir, n, seed, echo)``: a short show on embedded defaults (``film-pip demo``)
 expert_rollouts ``expert_rollouts(data, log)``: (request, expert move) sequences, the offline-RL data
+pick_place_rollouts ``pick_place_rollouts(data, log)``: (request, object picked, object placed on or None for
+              the table) sequences, the pick-and-place baselines' data, over ``pick_place_objects()``
 ============  =========================================================================
 
 A world also adds its own subcommands (``film-pip episodes <world>``, ``film-pip record``) through
@@ -35,7 +37,7 @@ from pydantic import BaseModel
 CAPABILITIES = {
     "generate": "generate", "training_set": "training_set", "quick_eval": "quick_eval", "plan": "plan_once",
     "viz": "draw_results", "run": "run", "train": "train", "demo": "demo",
-    "expert_rollouts": "expert_rollouts",
+    "expert_rollouts": "expert_rollouts", "pick_place_rollouts": "pick_place_rollouts",
 }
 
 
@@ -114,6 +116,13 @@ class World(ABC):
 
     def expert_rollouts(self, data, log: Callable[[str], None] = print) -> Iterator[list]:
         raise CapabilityError(f"world {self.name!r} exports no expert rollouts")
+
+    def pick_place_rollouts(self, data, log: Callable[[str], None] = print) -> Iterator[list]:
+        raise CapabilityError(f"world {self.name!r} exports no pick-and-place rollouts")
+
+    def pick_place_objects(self) -> list[str]:
+        """The objects a pick-and-place move can take, as the label names the planner sees."""
+        raise CapabilityError(f"world {self.name!r} names no pick-and-place objects")
 
     def train(self, cfg, resume: bool = False, log: Callable[[str], None] = print, progress: bool = True) -> Path:
         self.require("train", "train (train.target: world)")

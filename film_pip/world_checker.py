@@ -89,6 +89,20 @@ def check_world(world: World, n: int = 2) -> list[str]:
             _expect(all(isinstance(q, PlanRequest) and isinstance(a, int) for q, a in steps),
                     "expert_rollouts should give (PlanRequest, int move) pairs")
 
+        def pick_place_rollouts() -> None:
+            from film_pip.config import DataConfig
+            from film_pip.types import PlanRequest
+
+            objects = world.pick_place_objects()
+            rollouts = [r for r in world.pick_place_rollouts(DataConfig(episodes=n, seed=0), log=lambda _: None) if r]
+            _expect(len(rollouts) > 0, "pick_place_rollouts gave no rollout")
+            steps = [s for r in rollouts for s in r]
+            _expect(all(isinstance(q, PlanRequest) and pick in objects and (place is None or place in objects)
+                        and pick != place for q, pick, place in steps),
+                    f"pick_place_rollouts should give (PlanRequest, pick, place) over {objects} (place None: the table)")
+            _expect(all(pick in q.label_names for q, pick, _ in steps),
+                    "a pick_place_rollouts move picks an object its view does not show")
+
         def plan() -> None:
             picture = tmp / "plan.png"
             out = world.plan_once(world.reference_planner(), episodes[0], picture)
@@ -106,7 +120,8 @@ def check_world(world: World, n: int = 2) -> list[str]:
             attempt("episodes", episodes_round_trip)
         attempt("evaluate", evaluate)
         for capability, check in (("generate", generate), ("training_set", training_set), ("plan", plan),
-                                  ("viz", viz), ("expert_rollouts", expert_rollouts)):
+                                  ("viz", viz), ("expert_rollouts", expert_rollouts),
+                                  ("pick_place_rollouts", pick_place_rollouts)):
             if world.offers(capability):
                 attempt(capability, check)
     if problems:

@@ -12,7 +12,7 @@ from film_pip.world_checker import WorldCheckError, check_world
 
 @pytest.mark.parametrize("name, passes", [
     ("compile", {"episodes", "evaluate", "generate", "training_set", "plan", "viz", "expert_rollouts"}),
-    ("kuka", {"episodes", "evaluate", "generate", "training_set", "plan"}),
+    ("kuka", {"episodes", "evaluate", "generate", "training_set", "plan", "pick_place_rollouts"}),
     ("alfred_nav", {"episodes", "evaluate", "training_set"}),
     ("replica", {"episodes", "evaluate"}),
 ])

@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import dataclasses
 import random
+from collections.abc import Iterator
 
 import numpy as np
 from tqdm.auto import tqdm
 
-from adapters.kuka.canvas import SIZE, cell_of, footprint, label_canvas
+from adapters.kuka.canvas import SIZE, cell_of, footprint, label_canvas, label_name
 from adapters.kuka.episodes import CUBE, generate_episode
 from adapters.kuka.expert import TABLE, is_clear, next_move, table_spot
 from adapters.kuka.grammar import grammar_instruction
@@ -150,3 +151,26 @@ def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:
     if data.offpath_states:
         log(f"kuka states: {recovered} recovery states after a wrong move")
     return builder.build()
+
+
+def pick_place_rollouts(world, data, log=print, progress: bool = True) -> Iterator[list]:
+    """The offline-RL baselines' data (film_pip/planners/pick_place.py): per episode of ``training_set``'s
+    draw, the expert's moves as (the planner's view, the cube picked, the cube it goes on or None for the
+    table), and, ``data.offpath_states`` times per multi-mode episode, the expert's way back from one wrong
+    move, each its own rollout."""
+    c = world.config
+    rng = random.Random(data.seed)
+    recovered = 0
+    for i in tqdm(range(data.episodes), desc="kuka rollouts", disable=not progress, dynamic_ncols=True):
+        task = c.train_tasks[i % len(c.train_tasks)]
+        mode = c.train_modes[(i // len(c.train_tasks)) % len(c.train_modes)]
+        ep = generate_episode(task, mode, i, data.seed, "simple")
+        yield [(world.view(blocks, sentences, visible), label_name(top), None if bottom is TABLE else label_name(bottom))
+               for blocks, visible, sentences, top, bottom in expert_states(ep, rng, c.instructions, c.expert_order)]
+        for _ in range(data.offpath_states if mode == "multi" else 0):
+            back = recovery_states(ep, rng, c.expert_order)
+            recovered += len(back)
+            yield [(world.view(blocks, list(ep.instructions), list(ep.constraints)), label_name(top),
+                    None if bottom is TABLE else label_name(bottom)) for blocks, top, bottom in back]
+    if data.offpath_states:
+        log(f"kuka rollouts: {recovered} recovery states after a wrong move")

@@ -18,14 +18,14 @@ import numpy as np
 from pydantic import Field
 
 from adapters.kuka import commands
-from adapters.kuka.canvas import SIZE, cell_of, label_canvas
-from adapters.kuka.episodes import EpisodeError, KukaEpisode, generate_episode, read_episodes
-from adapters.kuka.instructions import planner_text
+from adapters.kuka.canvas import SIZE, cell_of, label_canvas, label_name
+from adapters.kuka.episodes import COLOURS, EpisodeError, KukaEpisode, generate_episode, read_episodes
+from adapters.kuka.instructions import ONEHOT_VOCABULARY, planner_text
 from adapters.kuka.psi import read_plan
 from adapters.kuka.sim import KukaScene
 from adapters.kuka.expert import next_move
 from adapters.kuka.task import KukaTask, expert_move
-from adapters.kuka.training import expert_paint, training_set
+from adapters.kuka.training import expert_paint, pick_place_rollouts, training_set
 from film_pip.config import TypedConfig
 from film_pip.episode_files import evaluate_episodes
 from film_pip.planners.expert import ExpertPlanner
@@ -57,7 +57,7 @@ class KukaWorldConfig(TypedConfig):
 class KukaWorld(World):
     config_class = KukaWorldConfig
     name = "kuka"
-    capabilities = frozenset({"generate", "training_set", "quick_eval", "plan"})
+    capabilities = frozenset({"generate", "training_set", "quick_eval", "plan", "pick_place_rollouts"})
 
     def __init__(self, config: KukaWorldConfig | None = None):
         super().__init__(config)
@@ -102,10 +102,24 @@ class KukaWorld(World):
         return commands.plan_once(episode, blocks, plan, picture)
 
     def request(self, task: KukaTask) -> PlanRequest:
-        labels, names = label_canvas(task.blocks())
-        text = planner_text(task.visible_instructions(), task.visible_constraints(), self.config.instructions)
+        return self.view(task.blocks(), task.visible_instructions(), task.visible_constraints())
+
+    def view(self, blocks: dict, sentences: list[str], constraints: list[tuple[str, str]]) -> PlanRequest:
+        """What the planner sees of ``blocks`` with the visible ``sentences`` (or their constraints' tokens)."""
+        labels, names = label_canvas(blocks)
+        text = planner_text(sentences, constraints, self.config.instructions)
         return PlanRequest(labels=labels, label_names=names, passable=np.ones((SIZE, SIZE), bool), agent=(0, 0),
                            instruction=text)
+
+    def vocabulary(self) -> list[str]:
+        """The labels and one-hot tokens a pick-and-place baseline reads (film_pip/planners/pick_place.py)."""
+        return list(ONEHOT_VOCABULARY)
+
+    def pick_place_objects(self) -> list[str]:
+        return [label_name(c) for c in COLOURS]
+
+    def pick_place_rollouts(self, data, log=print):
+        return pick_place_rollouts(self, data, log)
 
     def play(self, planner, episode: KukaEpisode) -> tuple[KukaTask, dict]:
         task = KukaTask(episode, self.scene, self.config.expert_order)

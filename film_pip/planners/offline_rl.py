@@ -67,6 +67,7 @@ class OfflineRLPlanner(Planner):
     continuous: ClassVar[bool] = False
     # film-pip train hands these to d3rlpy (film_pip/offline_training.py), not to the PIP trainer
     trainer: ClassVar[str] = "d3rlpy"
+    capability: ClassVar[str] = "expert_rollouts"  # what the world must offer for film-pip train
 
     def __init__(self, config: OfflineRLConfig, algo: Any | None = None, vocabulary: list[str] | None = None,
                  **_: object):
@@ -80,6 +81,11 @@ class OfflineRLPlanner(Planner):
     def algorithm_config(cls, config: OfflineRLConfig, vocabulary: list[str], batch_size: int,
                          learning_rate: float) -> Any:
         """The d3rlpy algorithm's config (``.create(device)`` builds it)."""
+
+    @classmethod
+    def world_extras(cls, world: Any) -> dict:
+        """What the planner needs from the world beside its vocabulary (saved in its checkpoint)."""
+        return {}
 
     def plan(self, request: PlanRequest) -> Plan:
         return self.plan_batch([request])[0]
