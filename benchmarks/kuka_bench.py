@@ -39,6 +39,8 @@ ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
     "BC w/ one-hot": ("configs/kuka-bc.yaml", [], "simple"),
     # d3rlpy's DiscreteCQL over pick-and-place moves, on the same one-hot constraints (issue 33)
     "CQL w/ one-hot": ("configs/kuka-cql.yaml", [], "simple"),
+    # a decision diffuser over the cubes' next states, its move read by inverse dynamics (issue 33)
+    "DD w/ one-hot": ("configs/kuka-dd.yaml", [], "simple"),
     "PIP w/ one-hot": ("configs/kuka-{task}-onehot.yaml", [], "simple"),
     "PIP w/ SI": ("configs/kuka-{task}.yaml", [], "simple"),
     "PIP w/ CI, paper protocol": ("configs/kuka-{task}.yaml", [], "complex"),

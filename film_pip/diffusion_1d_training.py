@@ -71,14 +71,17 @@ def diffusion_1d_loss(kind: str, nets: dict, batch: dict[str, torch.Tensor], sch
     return loss
 
 
-def _examples(cfg: ExperimentConfig, world: Any, out: Path, log: Callable) -> dict[str, np.ndarray]:
-    key = json.dumps({"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
-                      "horizon": cfg.planner.horizon}, sort_keys=True)
+def _examples(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, log: Callable) -> dict[str, np.ndarray]:
+    fields = {"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
+              "horizon": cfg.planner.horizon}
+    own = getattr(planner_cls, "examples", None)  # a planner with its own examples (pick-and-place DD)
+    if own is not None:
+        fields["planner"] = cfg.planner.type
+    key = json.dumps(fields, sort_keys=True)
     started = time.perf_counter()
-    data, built = cached(out / "examples.safetensors", key,
-                         lambda: sequence_examples(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
-                                                   cfg.planner.horizon),
-                         _save_examples, lambda path: load_file(str(path)))
+    build = (lambda: own(world, cfg, log)) if own is not None else (
+        lambda: sequence_examples(world.expert_rollouts(cfg.data, log=log), world.vocabulary(), cfg.planner.horizon))
+    data, built = cached(out / "examples.safetensors", key, build, _save_examples, lambda path: load_file(str(path)))
     if built:
         log(f"built {len(data['obs'])} examples in {time.perf_counter() - started:.1f}s ({out / 'examples.safetensors'})")
     return data
@@ -98,11 +101,15 @@ def train_diffusion_1d(cfg: ExperimentConfig, planner_cls: type, resume: bool = 
         torch.set_num_threads(tc.num_threads)
     torch.manual_seed(tc.seed)
     world = registry.worlds.get(cfg.world.type)(cfg.world)
-    world.require("expert_rollouts", f"train (planner.type={cfg.planner.type})")
+    world.require(getattr(planner_cls, "capability", "expert_rollouts"), f"train (planner.type={cfg.planner.type})")
     vocabulary = world.vocabulary()
-    data = {k: torch.from_numpy(v) for k, v in _examples(cfg, world, out, log).items()}
+    extras = planner_cls.world_extras(world) if hasattr(planner_cls, "world_extras") else {}
+    data = {k: torch.from_numpy(v) for k, v in _examples(cfg, world, planner_cls, out, log).items()}
     h, w = data["obs"].shape[-2:]
-    nets = planner_cls.build_networks(cfg.planner, len(vocabulary), h, w)
+    nets = planner_cls.build_networks(cfg.planner, len(vocabulary), h, w,
+                                      **({**extras, "vocabulary": vocabulary} if extras else {}))
+    loss_of = getattr(planner_cls, "loss", None) or (
+        lambda nets_, batch, sched, gen: diffusion_1d_loss(planner_cls.kind, nets_, batch, sched, gen))
     params = [p for m in nets.values() for p in m.parameters()]
     optimizer = torch.optim.AdamW(params, lr=tc.learning_rate, weight_decay=tc.weight_decay)
     lr_scheduler = get_cosine_schedule_with_warmup(optimizer, tc.warmup_steps, tc.max_steps)
@@ -121,7 +128,7 @@ def train_diffusion_1d(cfg: ExperimentConfig, planner_cls: type, resume: bool = 
     for step in bar:
         generator = torch.Generator().manual_seed(tc.seed * 1_000_003 + step)
         idx = torch.randint(0, len(data["obs"]), (tc.batch_size,), generator=generator)
-        loss = diffusion_1d_loss(planner_cls.kind, nets, {k: v[idx] for k, v in data.items()}, scheduler, generator)
+        loss = loss_of(nets, {k: v[idx] for k, v in data.items()}, scheduler, generator)
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()
@@ -135,7 +142,7 @@ def train_diffusion_1d(cfg: ExperimentConfig, planner_cls: type, resume: bool = 
             rows.append({"step": done, "loss": round(float(np.mean(running)), 6), "wall_seconds": round(wall, 1)})
             running = []
         if tc.eval_every and done % tc.eval_every == 0:
-            curve = _eval_ema(planner_cls, cfg, nets, params, ema, vocabulary, world)
+            curve = _eval_ema(planner_cls, cfg, nets, params, ema, vocabulary, world, extras)
             rows.append({"eval": {"step": done, "wall_seconds": round(wall, 1), **curve}})
             log(f"step {done}: {curve}")
         if rows:  # the log is opened only for the steps that write to it
@@ -148,18 +155,19 @@ def train_diffusion_1d(cfg: ExperimentConfig, planner_cls: type, resume: bool = 
     final = save_networks(nets, vocabulary, out / "final",
                           {"kind": planner_cls.kind, "horizon": cfg.planner.horizon,
                            "training": {"steps": tc.max_steps, "wall_seconds": round(wall, 1),
-                                        "examples": len(data["obs"])}})
+                                        "examples": len(data["obs"])}, **extras})
     log(f"trained {tc.max_steps} steps in {wall / 60:.1f} min -> {final}")
     return final
 
 
-def _eval_ema(planner_cls: type, cfg: ExperimentConfig, nets: dict, params, ema: EMAModel, vocabulary, world) -> dict:
+def _eval_ema(planner_cls: type, cfg: ExperimentConfig, nets: dict, params, ema: EMAModel, vocabulary, world,
+              extras: dict) -> dict:
     ema.store(params)
     ema.copy_to(params)
     try:
         for m in nets.values():
             m.eval()
-        planner = planner_cls(cfg.planner, networks=nets, vocabulary=vocabulary)
+        planner = planner_cls(cfg.planner, networks=nets, vocabulary=vocabulary, **extras)
         return world.quick_eval(planner, cfg.train.eval_episodes, seed=10_000 + cfg.data.seed, otf=cfg.onthefly)
     finally:
         ema.restore(params)

@@ -92,7 +92,33 @@ def test_export_round_trips_through_d3rlpy(tmp_path):
         assert ep.rewards.ravel()[-1] == 1.0 and (ep.rewards.ravel()[:-1] < 0).all()
 
 
-@pytest.mark.parametrize("kind", ["pick_place_cql", "pick_place_bc"])
+def test_dd_state_after_a_move_is_the_state_the_next_view_shows():
+    from film_pip.planners.pick_place_dd import object_state, state_after
+
+    world = KukaWorld(WORLD)
+    objects = world.pick_place_objects()
+    rollouts = [r for r in world.pick_place_rollouts(DataConfig(episodes=16, seed=6), log=lambda _: None) if len(r) > 1]
+    onto, checked, kept = 0, 0, 0
+    for rollout in rollouts:
+        for (request, pick, place), (after, _, _) in zip(rollout, rollout[1:]):
+            predicted = state_after(request, objects, pick, place, 3).reshape(-1, 3)
+            seen = object_state(after, objects).reshape(-1, 3)
+            p = objects.index(pick)
+            # the picked cube shows where the move put it, within a cell (psi sets it a few millimetres off;
+            # the table spot is the paint's, the expert's own is nearest the cube, so a few cells off)
+            assert seen[p, 2] > 0 and np.abs(predicted[p, :2] - seen[p, :2]).max() < (2 if place else 8) / 23 * 2
+            rest = [k for k, o in enumerate(objects) if o not in (pick, place)]
+            kept += np.allclose(predicted[rest], seen[rest])  # the other cubes stay as they were
+            checked += 1
+            onto += place is not None
+    # (a cube set down at the canvas's edge can shift which cells another shows: a few moves)
+    assert checked > 10 and onto > 10 and kept >= 0.9 * checked
+    # the state the current view shows is not the one a move leads to: the test can tell them apart
+    request, pick, place = rollouts[0][0]
+    assert not np.allclose(state_after(request, objects, pick, place, 3), object_state(request, objects))
+
+
+@pytest.mark.parametrize("kind", ["pick_place_cql", "pick_place_bc", "pick_place_dd"])
 def test_trains_a_few_steps_and_plays_in_pybullet(tmp_path, kind):
     cfg = load_config("configs/kuka-cql.yaml", [
         f"planner.type={kind}", "planner.size=paper", "data.episodes=30", "train.max_steps=6", "train.eval_every=3",

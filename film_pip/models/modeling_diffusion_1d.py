@@ -42,13 +42,14 @@ class GridVector(ModelMixin, ConfigMixin):
 
 
 class InverseDynamics(ModelMixin, ConfigMixin):
-    """DD's move between two cells (row, col in [-1, 1]): logits over the four moves and stop."""
+    """DD's move between two states: on the grid two cells (row, col in [-1, 1]) and logits over the four
+    moves and stop; ``state_dim`` and ``actions`` set for another world (film_pip/planners/pick_place_dd.py)."""
 
     @register_to_config
-    def __init__(self, hidden: int = 64):
+    def __init__(self, hidden: int = 64, state_dim: int = 2, actions: int = MOVES):
         super().__init__()
-        self.net = nn.Sequential(nn.Linear(4, hidden), nn.Mish(), nn.Linear(hidden, hidden), nn.Mish(),
-                                 nn.Linear(hidden, MOVES))
+        self.net = nn.Sequential(nn.Linear(2 * state_dim, hidden), nn.Mish(), nn.Linear(hidden, hidden), nn.Mish(),
+                                 nn.Linear(hidden, actions))
 
     def forward(self, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
         return self.net(torch.cat([a, b], -1))

@@ -33,8 +33,8 @@ from d3rlpy.constants import ActionSpace  # noqa: E402
 from d3rlpy.dataset import MDPDataset  # noqa: E402
 from d3rlpy.models.encoders import EncoderFactory, register_encoder_factory  # noqa: E402
 from d3rlpy.models.torch import Encoder  # noqa: E402
-from torch import nn  # noqa: E402
 
+from film_pip.models.modeling_pick_place import PickPlaceTrunk  # noqa: E402
 from film_pip.planners.base import required_checkpoint  # noqa: E402
 from film_pip.planners.offline_rl import OfflineRLConfig, OfflineRLPlanner, load_algorithm  # noqa: E402
 from film_pip.types import Plan, PlanRequest  # noqa: E402
@@ -100,32 +100,11 @@ class PickPlaceEncoder(Encoder):
                  conv_channels: list[int], fc: list[int], object_pool: bool):
         super().__init__()
         _, h, w = shape
-        self.object_ids, self.object_pool = list(object_ids), object_pool
-        self.embed = nn.Embedding(vocabulary_size + 1, embed_dim)
-        convs: list[nn.Module] = []
-        width = 2 * embed_dim
-        for c in conv_channels:
-            convs += [nn.Conv2d(width, c, 3, padding=1), nn.ReLU()]
-            width = c
-        self.convs = nn.Sequential(*convs)
-        features = len(self.object_ids) * (width + 1) + embed_dim if object_pool else width * h * w
-        self.fc = _mlp([features, *fc])
+        self.trunk = PickPlaceTrunk(h, w, vocabulary_size, object_ids, embed_dim, conv_channels, object_pool)
+        self.fc = _mlp([self.trunk.features, *fc])
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        ids = x.long()
-        words = self.embed(ids[:, 1:, 0, 0]) * (ids[:, 1:, 0, 0] > 0).unsqueeze(-1)  # (B, T, E), 0 for none
-        bag = words.sum(1)
-        cells = self.embed(ids[:, 0])  # (B, H, W, E)
-        grid = torch.cat([cells, bag[:, None, None, :].expand_as(cells)], -1).permute(0, 3, 1, 2)
-        out = self.convs(grid)
-        if not self.object_pool:
-            return self.fc(out.flatten(1))
-        pooled = []
-        for oid in self.object_ids:  # each object's mean feature over its cells, and whether it is in sight
-            mask = (ids[:, 0] == oid).unsqueeze(1).float()
-            n = mask.sum((2, 3))
-            pooled += [(out * mask).sum((2, 3)) / n.clamp(min=1), (n > 0).float()]
-        return self.fc(torch.cat([*pooled, bag], 1))
+        return self.fc(self.trunk(x))
 
 
 @dataclass()
@@ -174,6 +153,19 @@ def table_paint(labels: np.ndarray, object_ids: list[int], pick_id: int, clearan
     return paint.astype(np.float32)
 
 
+def paint_move(request: PlanRequest, objects: list[str], pick: str, place: str | None, clearance: int) -> Plan:
+    """The move as PIP paints one: the path on the picked object's cells, the goal on the place's (the table:
+    ``table_paint``)."""
+    ids = {name: i for i, name in enumerate(request.label_names)}
+    pick_id = ids.get(pick, -1)
+    path = (request.labels == pick_id).astype(np.float32)
+    if place is None:
+        goal = table_paint(request.labels, [ids[o] for o in objects if o in ids], pick_id, clearance)
+    else:
+        goal = (request.labels == ids.get(place, -1)).astype(np.float32)
+    return Plan(path_map=path, goal_map=goal, waypoints=[], actions=[], denoiser_calls=1)
+
+
 class PickPlacePlanner(OfflineRLPlanner):
     """A d3rlpy discrete algorithm over pick-and-place moves; subclasses name the algorithm."""
 
@@ -207,15 +199,9 @@ class PickPlacePlanner(OfflineRLPlanner):
         return [self._paint(r, *action_move(self.objects, a), seconds) for r, a in zip(requests, actions)]
 
     def _paint(self, request: PlanRequest, pick: str, place: str | None, seconds: float) -> Plan:
-        ids = {name: i for i, name in enumerate(request.label_names)}
-        object_ids = [ids[o] for o in self.objects if o in ids]
-        pick_id = ids.get(pick, -1)
-        path = (request.labels == pick_id).astype(np.float32)
-        if place is None:
-            goal = table_paint(request.labels, object_ids, pick_id, self.config.table_clearance)
-        else:
-            goal = (request.labels == ids.get(place, -1)).astype(np.float32)
-        return Plan(path_map=path, goal_map=goal, waypoints=[], actions=[], denoiser_calls=1, seconds=seconds)
+        plan = paint_move(request, self.objects, pick, place, self.config.table_clearance)
+        plan.seconds = seconds
+        return plan
 
 
 class PickPlaceConfig(OfflineRLConfig):
