@@ -9,6 +9,9 @@ planner:
   type: dt
   checkpoint: runs/dt-mo1g/final
   size: strong
+  # 8 steps of history, not 20: each step reads the grid encoder once per step of context, and 3000
+  # steps at 20 would not fit the 30-minute budget on the 2 cores
+  context_size: 8
 onthefly:
   # a policy answers one move at a time; a move into a known obstacle is refused, counted, and ends
   # the episode (a deterministic policy asked again would only say the same)
@@ -18,7 +21,7 @@ onthefly:
   cold_on_target_seen: false
 train:
   output_dir: runs/dt-mo1g
-  max_steps: 8000
+  max_steps: 3000
   batch_size: 64
   learning_rate: 0.001
   num_threads: 2

@@ -16,7 +16,7 @@ onthefly:
   retries: 0
 train:
   output_dir: runs/iql-mo1g
-  max_steps: 8000
+  max_steps: 3000
   batch_size: 64
   learning_rate: 0.001
   num_threads: 2

@@ -203,3 +203,20 @@ def test_the_strong_size_tells_the_encoder_where_the_target_is(tmp_path):
     with torch.no_grad():
         a, b = enc(torch.from_numpy(obs[None])), enc(torch.from_numpy(other[None]))
     assert not torch.equal(a, b)
+
+
+SHIPPED = ["bc-mo1g", "bc-p-mo2g"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_the_shipped_baselines_plan_from_their_configs(name):
+    """``film-pip eval configs/<baseline>-<setting>.yaml`` plans with ``builtin:<baseline>-<setting>``; on fresh
+    episodes it is far above chance (the strong BC rows score 86-92 %; a policy that lost its weights sits
+    at 4 %, every move the same)."""
+    cfg = load_config(f"configs/{name}.yaml")
+    assert cfg.planner.checkpoint == f"builtin:{name}"
+    world = CompileWorld(cfg.world)
+    episodes = world.generate(40, 31, "canonical")
+    summary = evaluate(build_planner(cfg.planner), episodes, cfg.onthefly, batch_size=20, progress=False,
+                       make_task=world.make_task)
+    assert summary["executed_sr"] >= 60.0, summary
