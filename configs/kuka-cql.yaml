@@ -23,7 +23,7 @@ data:
   offpath_states: 1
 train:
   output_dir: runs/kuka-cql
-  max_steps: 3000
+  max_steps: 2000
   batch_size: 64
   learning_rate: 0.001
   num_threads: 2

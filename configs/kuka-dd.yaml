@@ -15,7 +15,7 @@ planner:
   num_inference_steps: 5
 train:
   output_dir: runs/kuka-dd
-  max_steps: 4000
+  max_steps: 3000
   batch_size: 64
   learning_rate: 0.001
   warmup_steps: 100

@@ -205,13 +205,13 @@ def test_the_strong_size_tells_the_encoder_where_the_target_is(tmp_path):
     assert not torch.equal(a, b)
 
 
-SHIPPED = ["bc-mo1g", "bc-p-mo2g"]
+SHIPPED = ["bc-mo1g", "bc-p-mo2g", "cql-mo1g"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_the_shipped_baselines_plan_from_their_configs(name):
     """``film-pip eval configs/<baseline>-<setting>.yaml`` plans with ``builtin:<baseline>-<setting>``; on fresh
-    episodes it is far above chance (the strong BC rows score 86-92 %; a policy that lost its weights sits
+    episodes it is far above chance (the strong rows score 78-92 %; a policy that lost its weights sits
     at 4 %, every move the same)."""
     cfg = load_config(f"configs/{name}.yaml")
     assert cfg.planner.checkpoint == f"builtin:{name}"
