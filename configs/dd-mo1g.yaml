@@ -17,7 +17,7 @@ onthefly:
   retries: 2
 train:
   output_dir: runs/dd-mo1g
-  max_steps: 6000
+  max_steps: 2500
   batch_size: 64
   learning_rate: 0.001
   warmup_steps: 100

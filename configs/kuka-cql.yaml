@@ -4,7 +4,8 @@
 # (of every 9, 4 multi rearrange, 2 multi stack, 2 single rearrange, 1 single stack), with the expert's way
 # back after one wrong move (data.offpath_states), each move the canvas before it.
 # The "strong" network is this config's; the paper's appendix size: planner.size=paper.
-# Train: film-pip train configs/kuka-cql.yaml  (at most 30 min on 2 CPU cores)
+# Train: film-pip train configs/kuka-cql.yaml  (at most 30 min on 2 CPU cores; it writes runs/kuka-cql/final,
+# which is the shipped builtin:kuka-cql)
 # Evaluate: film-pip eval configs/kuka-cql.yaml --episodes E.jsonl --output R.jsonl (world.task=rearrange for the other task)
 world:
   type: kuka
@@ -15,7 +16,7 @@ world:
   train_modes: [single, multi, multi]
 planner:
   type: pick_place_cql
-  checkpoint: runs/kuka-cql/final
+  checkpoint: builtin:kuka-cql
   size: strong
 data:
   episodes: 12000

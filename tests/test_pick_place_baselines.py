@@ -132,3 +132,15 @@ def test_trains_a_few_steps_and_plays_in_pybullet(tmp_path, kind):
     eps = [generate_episode("stack", "multi", i, 9, "simple") for i in range(2)]
     summary = world.evaluate(planner, eps, output=tmp_path / "r.jsonl", progress=False, log=lambda _: None)
     assert summary["episodes"] == 2 and 0.0 <= summary["satisfied_pct"] <= 100.0
+
+
+def test_the_shipped_kuka_cql_meets_the_constraints_from_its_config(tmp_path):
+    """``builtin:kuka-cql`` through ``configs/kuka-cql.yaml`` in pybullet: multi-mode episodes it never saw
+    (100 % of seed 500's constraints met; with its weights lost it would pick and place at random)."""
+    cfg = load_config("configs/kuka-cql.yaml", ["world.mode=multi"])
+    assert cfg.planner.checkpoint == "builtin:kuka-cql"
+    world = KukaWorld(cfg.world)
+    eps = [generate_episode(task, "multi", i, 4321, "simple") for task in ("stack", "rearrange") for i in range(5)]
+    summary = world.evaluate(build_planner(cfg.planner), eps, output=tmp_path / "r.jsonl", progress=False,
+                             log=lambda _: None)
+    assert summary["episodes"] == 10 and summary["satisfied_pct"] >= 80.0, summary
