@@ -4,12 +4,13 @@
 # one-hot PIP rows read. Same data as configs/kuka-cql.yaml: 12000 episodes drawn as kuka-onehot-ft1's, with
 # the expert's way back after one wrong move.
 # The "strong" network is this config's; the paper's appendix size: planner.size=paper.
-# Train: film-pip train configs/kuka-dd.yaml  (at most 30 min on 2 CPU cores)
+# Train: film-pip train configs/kuka-dd.yaml  (at most 30 min on 2 CPU cores; it writes runs/kuka-dd/final, which is
+# the shipped builtin:kuka-dd)
 # Evaluate: film-pip eval configs/kuka-dd.yaml --episodes E.jsonl --output R.jsonl (world.task=rearrange for the other task)
 base: kuka-cql.yaml
 planner:
   type: pick_place_dd
-  checkpoint: runs/kuka-dd/final
+  checkpoint: builtin:kuka-dd
   size: strong
   horizon: 8
   num_inference_steps: 5

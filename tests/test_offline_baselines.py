@@ -205,18 +205,40 @@ def test_the_strong_size_tells_the_encoder_where_the_target_is(tmp_path):
     assert not torch.equal(a, b)
 
 
-SHIPPED = ["bc-mo1g", "bc-p-mo2g", "cql-mo1g"]
+SHIPPED = {"bc-mo1g": "mo1g-canonical-n1000-seed100", "bc-p-mo2g": "p-mo2g-canonical-n1000-seed200",
+           "cql-mo1g": "mo1g-canonical-n1000-seed100"}
 
 
-@pytest.mark.parametrize("name", SHIPPED)
-def test_the_shipped_baselines_plan_from_their_configs(name):
-    """``film-pip eval configs/<baseline>-<setting>.yaml`` plans with ``builtin:<baseline>-<setting>``; on fresh
-    episodes it is far above chance (the strong rows score 78-92 %; a policy that lost its weights sits
-    at 4 %, every move the same)."""
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_the_shipped_baselines_replay_their_reported_episodes(name, tmp_path):
+    """``film-pip eval configs/<baseline>-<setting>.yaml`` plans with ``builtin:<baseline>-<setting>`` and walks
+    the reported trajectories of its Table 2 row (benchmarks/results/runs/), episode for episode."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = load_config(root / f"configs/{name}.yaml")
+    assert cfg.planner.checkpoint == f"builtin:{name}"
+    world = CompileWorld(cfg.world)
+    episodes = [e for e in world.read(root / "benchmarks" / "episodes" / f"{SHIPPED[name]}.jsonl")][:30]
+    out = tmp_path / "r.jsonl"
+    evaluate(build_planner(cfg.planner), episodes, cfg.onthefly, batch_size=cfg.eval.batch_size, progress=False,
+             make_task=world.make_task, output=out)
+    setting, kind = name.split("-", 1)[1], name.split("-")[0]
+    reported = (root / "benchmarks" / "results" / "runs" / f"{setting}-{kind}-strong.jsonl").read_text().splitlines()
+    want = {r["id"]: (r["success"], r["trajectory"]) for r in map(json.loads, reported)}
+    got = [json.loads(line) for line in out.read_text().splitlines()]
+    assert len(got) == 30 and all((r["success"], r["trajectory"]) == want[r["id"]] for r in got)
+    assert 0 < sum(r["success"] for r in got) < 30  # the rows succeed and fail: the replay checks both
+
+
+@pytest.mark.parametrize("name", ["dp-mo1g", "dd-mo1g"])
+def test_the_shipped_diffusion_baselines_load_from_their_configs_and_plan(name):
+    """Their noise is drawn per batch, so their reported episodes replay only in the reported batches; here the
+    shipped fp16 folders load through the configs and plan moves that start at the agent."""
     cfg = load_config(f"configs/{name}.yaml")
     assert cfg.planner.checkpoint == f"builtin:{name}"
     world = CompileWorld(cfg.world)
-    episodes = world.generate(40, 31, "canonical")
-    summary = evaluate(build_planner(cfg.planner), episodes, cfg.onthefly, batch_size=20, progress=False,
-                       make_task=world.make_task)
-    assert summary["executed_sr"] >= 60.0, summary
+    request = CompileTask(world.generate(1, 5, "canonical")[0]).plan_request()
+    plan = build_planner(cfg.planner).plan(request)
+    assert plan.waypoints[0] == request.agent and 1 <= len(plan.actions) <= cfg.planner.horizon
+    assert all(a in range(4) for a in plan.actions)

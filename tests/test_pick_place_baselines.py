@@ -144,3 +144,13 @@ def test_the_shipped_kuka_cql_meets_the_constraints_from_its_config(tmp_path):
     summary = world.evaluate(build_planner(cfg.planner), eps, output=tmp_path / "r.jsonl", progress=False,
                              log=lambda _: None)
     assert summary["episodes"] == 10 and summary["satisfied_pct"] >= 80.0, summary
+
+
+def test_the_shipped_kuka_dd_loads_from_its_config_and_paints_a_move():
+    cfg = load_config("configs/kuka-dd.yaml", ["world.mode=multi"])
+    assert cfg.planner.checkpoint == "builtin:kuka-dd"
+    world = KukaWorld(cfg.world)
+    blocks, sentences, visible, *_ = next(_states(4))
+    plan = build_planner(cfg.planner).plan(world.view(blocks, sentences, visible))
+    pick, cell = read_plan(plan.path_map, plan.goal_map, blocks)
+    assert pick in blocks and plan.path_map.sum() > 0 and plan.goal_map.sum() > 0
