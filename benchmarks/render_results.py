@@ -180,9 +180,9 @@ def alfred_table() -> list[str]:
 KUKA_CHOSEN_ON = {
     "BC w/ one-hot": "kuka-bc-ft1 follows kuka-onehot-ft1's data; no choice of its own",
     "CQL w/ one-hot": "configs/kuka-cql.yaml: kuka-onehot-ft1's draw of episodes; steps set on time (2000), "
-                      "learning curve on 16 episodes of seed 10002; nothing chosen on seeds 500 / 600",
+                      "learning curve on 16 episodes of generator seed 20002; nothing chosen on seeds 500 / 600",
     "DD w/ one-hot": "configs/kuka-dd.yaml: the CQL row's data; steps set on time (3000), learning curve on "
-                     "16 episodes of seed 10002; nothing chosen on seeds 500 / 600",
+                     "16 episodes of generator seed 20002; nothing chosen on seeds 500 / 600",
     "PIP w/ one-hot": "kuka-onehot-ft1 chosen on multi-mode seeds 500-800, the reported 500 and 600 among them",
     "PIP w/ SI": "kuka-si-ft3 chosen on multi-mode seeds 500-700, the reported 500 and 600 among them; "
                  "confirmed on seeds 800 and 900, which chose nothing (99.25 % multi rearrange)",

@@ -16,7 +16,7 @@ onthefly:
   retries: 0
 train:
   output_dir: runs/td3bc-mo1g
-  max_steps: 3000
+  max_steps: 2000
   batch_size: 64
   learning_rate: 0.001
   num_threads: 2

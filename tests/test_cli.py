@@ -149,7 +149,8 @@ def test_plan_works_on_kuka_and_other_commands_say_what_a_world_offers(tmp_path)
     res = runner.invoke(main, ["viz", str(eps), "--episodes", str(eps), "--world", "kuka"])
     assert res.exit_code != 0
     assert res.output.strip().splitlines()[-1] == (
-        "Error: world 'kuka' does not support film-pip viz (it offers: generate, plan, quick_eval, training_set)")
+        "Error: world 'kuka' does not support film-pip viz (it offers: generate, pick_place_rollouts, plan, quick_eval, "
+        "training_set)")
     res = runner.invoke(main, ["run", config, "planner.type=expert"])
     assert res.exit_code != 0 and "world 'kuka' does not support film-pip run" in res.output
     # another world's episode file: every line is skipped, and that is an error, not an empty success
