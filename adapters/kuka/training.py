@@ -127,6 +127,11 @@ def _add_state(builder: DatasetBuilder, blocks: dict, sentences: list, visible: 
     builder.add(labels, names, planner_text(sentences, visible, text_kind), path, goal, roles, canonical)
 
 
+def training_draw(c, i: int) -> tuple[str, str]:
+    """(task, mode) of training episode ``i``: the tasks in turn, each with every mode in turn."""
+    return c.train_tasks[i % len(c.train_tasks)], c.train_modes[(i // len(c.train_tasks)) % len(c.train_modes)]
+
+
 def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:
     """The expert's states of ``data.episodes`` episodes, plus, ``data.offpath_states`` times per
     multi-mode episode, the expert's states back from one wrong move. ``data.instruction_grammar`` of
@@ -138,8 +143,7 @@ def training_set(world, data, log=print, progress: bool = True) -> PlanDataset:
     words = random.Random(f"grammar-{data.seed}")
     recovered = 0
     for i in tqdm(range(data.episodes), desc="kuka states", disable=not progress, dynamic_ncols=True):
-        task = c.train_tasks[i % len(c.train_tasks)]
-        mode = c.train_modes[(i // len(c.train_tasks)) % len(c.train_modes)]
+        task, mode = training_draw(c, i)
         ep = with_grammar(generate_episode(task, mode, i, data.seed, "simple"), data.instruction_grammar, words)
         for blocks, visible, sentences, top, bottom in expert_states(ep, rng, c.instructions, c.expert_order):
             _add_state(builder, blocks, sentences, visible, top, bottom, c.instructions)
@@ -162,8 +166,7 @@ def pick_place_rollouts(world, data, log=print, progress: bool = True) -> Iterat
     rng = random.Random(data.seed)
     recovered = 0
     for i in tqdm(range(data.episodes), desc="kuka rollouts", disable=not progress, dynamic_ncols=True):
-        task = c.train_tasks[i % len(c.train_tasks)]
-        mode = c.train_modes[(i // len(c.train_tasks)) % len(c.train_modes)]
+        task, mode = training_draw(c, i)
         ep = generate_episode(task, mode, i, data.seed, "simple")
         yield [(world.view(blocks, sentences, visible), label_name(top), None if bottom is TABLE else label_name(bottom))
                for blocks, visible, sentences, top, bottom in expert_states(ep, rng, c.instructions, c.expert_order)]

@@ -61,6 +61,22 @@ def _actor_critic(config: OfflineRLConfig, vocabulary: list[str], batch_size: in
             "gamma": config.gamma, "tau": config.tau, "actor_encoder_factory": enc, "critic_encoder_factory": enc}
 
 
+def discrete_bc_config(batch_size: int, learning_rate: float, beta: float, encoder: Any) -> Any:
+    """d3rlpy's DiscreteBC over ``encoder``; ``beta`` its logit penalty (0: plain cross-entropy)."""
+    from d3rlpy.algos import DiscreteBCConfig
+
+    return DiscreteBCConfig(batch_size=batch_size, learning_rate=learning_rate, beta=beta, encoder_factory=encoder)
+
+
+def discrete_cql_config(config: Any, batch_size: int, learning_rate: float, encoder: Any) -> Any:
+    """d3rlpy's DiscreteCQL over ``encoder``, with the target network replaced every round(1 / tau) steps."""
+    from d3rlpy.algos import DiscreteCQLConfig
+
+    return DiscreteCQLConfig(batch_size=batch_size, learning_rate=learning_rate, gamma=config.gamma,
+                             alpha=config.alpha, target_update_interval=max(1, round(1 / config.tau)),
+                             encoder_factory=encoder)
+
+
 class OfflineRLPlanner(Planner):
     """A d3rlpy algorithm behind the planner slot; subclasses name the algorithm."""
 
@@ -123,10 +139,7 @@ class BCPlanner(OfflineRLPlanner):
 
     @classmethod
     def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
-        from d3rlpy.algos import DiscreteBCConfig
-
-        return DiscreteBCConfig(batch_size=batch_size, learning_rate=learning_rate, beta=config.beta,
-                                encoder_factory=_encoder(config.size, vocabulary))
+        return discrete_bc_config(batch_size, learning_rate, config.beta, _encoder(config.size, vocabulary))
 
 
 class CQLPlanner(OfflineRLPlanner):
@@ -138,11 +151,7 @@ class CQLPlanner(OfflineRLPlanner):
 
     @classmethod
     def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
-        from d3rlpy.algos import DiscreteCQLConfig
-
-        return DiscreteCQLConfig(batch_size=batch_size, learning_rate=learning_rate, gamma=config.gamma,
-                                 alpha=config.alpha, target_update_interval=max(1, round(1 / config.tau)),
-                                 encoder_factory=_encoder(config.size, vocabulary))
+        return discrete_cql_config(config, batch_size, learning_rate, _encoder(config.size, vocabulary))
 
 
 class TD3PlusBCPlanner(OfflineRLPlanner):

@@ -20,6 +20,7 @@ Training: ``film-pip train`` (film_pip/offline_training.py), from the world's ``
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Iterable, Literal
 
@@ -36,7 +37,8 @@ from d3rlpy.models.torch import Encoder  # noqa: E402
 
 from film_pip.models.modeling_pick_place import PickPlaceTrunk  # noqa: E402
 from film_pip.planners.base import required_checkpoint  # noqa: E402
-from film_pip.planners.offline_rl import OfflineRLConfig, OfflineRLPlanner, load_algorithm  # noqa: E402
+from film_pip.planners.offline_rl import (OfflineRLConfig, OfflineRLPlanner, discrete_bc_config,  # noqa: E402
+                                          discrete_cql_config, load_algorithm)
 from film_pip.types import Plan, PlanRequest  # noqa: E402
 
 MAX_TOKENS = 4
@@ -190,8 +192,6 @@ class PickPlacePlanner(OfflineRLPlanner):
                                   list(world.pick_place_objects()), cfg.planner.step_reward)
 
     def plan_batch(self, requests: list[PlanRequest]) -> list[Plan]:
-        import time
-
         started = time.perf_counter()
         obs = np.stack([pick_place_observation(r, self.vocabulary) for r in requests])
         actions = np.asarray(self.algo.predict(obs), dtype=np.int64)
@@ -217,10 +217,7 @@ class PickPlaceBCPlanner(PickPlacePlanner):
 
     @classmethod
     def algorithm_config(cls, config, vocabulary, batch_size, learning_rate, objects=()):
-        from d3rlpy.algos import DiscreteBCConfig
-
-        return DiscreteBCConfig(batch_size=batch_size, learning_rate=learning_rate, beta=0.0,
-                                encoder_factory=_encoder(config.size, vocabulary, list(objects)))
+        return discrete_bc_config(batch_size, learning_rate, 0.0, _encoder(config.size, vocabulary, list(objects)))
 
 
 class PickPlaceCQLPlanner(PickPlacePlanner):
@@ -232,8 +229,4 @@ class PickPlaceCQLPlanner(PickPlacePlanner):
 
     @classmethod
     def algorithm_config(cls, config, vocabulary, batch_size, learning_rate, objects=()):
-        from d3rlpy.algos import DiscreteCQLConfig
-
-        return DiscreteCQLConfig(batch_size=batch_size, learning_rate=learning_rate, gamma=config.gamma,
-                                 alpha=config.alpha, target_update_interval=max(1, round(1 / config.tau)),
-                                 encoder_factory=_encoder(config.size, vocabulary, list(objects)))
+        return discrete_cql_config(config, batch_size, learning_rate, _encoder(config.size, vocabulary, list(objects)))
