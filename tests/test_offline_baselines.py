@@ -206,7 +206,7 @@ def test_the_strong_size_tells_the_encoder_where_the_target_is(tmp_path):
 
 
 SHIPPED = {"bc-mo1g": "mo1g-canonical-n1000-seed100", "bc-p-mo2g": "p-mo2g-canonical-n1000-seed200",
-           "cql-mo1g": "mo1g-canonical-n1000-seed100"}
+           "cql-mo1g": "mo1g-canonical-n1000-seed100", "cql-p-mo2g": "p-mo2g-canonical-n1000-seed200"}
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))
