@@ -2,12 +2,13 @@
 # (film_pip/planners/offline_rl.py), on every state of the expert episodes that PIP's
 # configs/compile-mo1g.yaml draws its states from (same episodes, same seed).
 # The "strong" network is this config's; the paper's appendix size: planner.size=paper.
-# Train: film-pip train configs/dt-mo1g.yaml  (at most 30 min on 2 CPU cores)
+# Train: film-pip train configs/dt-mo1g.yaml  (at most 30 min on 2 CPU cores; it writes runs/dt-mo1g/final, which is
+# the shipped builtin:dt-mo1g)
 # Evaluate: film-pip eval configs/dt-mo1g.yaml --episodes E.jsonl --output R.jsonl
 base: compile-mo1g.yaml
 planner:
   type: dt
-  checkpoint: runs/dt-mo1g/final
+  checkpoint: builtin:dt-mo1g
   size: strong
   # 8 steps of history, not 20: each step reads the grid encoder once per step of context, and 3000
   # steps at 20 would not fit the 30-minute budget on the 2 cores
@@ -21,7 +22,11 @@ onthefly:
   cold_on_target_seen: false
 train:
   output_dir: runs/dt-mo1g
-  max_steps: 3000
+  # 2000 steps, set on time: the strong trunk read over 8 steps of context ran 1.35 s a step on one thread
+  # beside another training, so 3000 steps would pass the 30-minute budget on the 2 cores. The paper-size
+  # rows ran 3000 (train.max_steps=3000). d3rlpy's DT schedule counts tokens (warm-up over 10240, decay
+  # over 30 M), so a run cut at 2000 is the run this budget makes.
+  max_steps: 2000
   batch_size: 64
   learning_rate: 0.001
   num_threads: 2

@@ -23,7 +23,11 @@ onthefly:
   cold_on_target_seen: false
 train:
   output_dir: runs/dt-p-mo2g
-  max_steps: 3000
+  # 2000 steps, set on time: the strong trunk read over 8 steps of context ran 1.35 s a step on one thread
+  # beside another training, so 3000 steps would pass the 30-minute budget on the 2 cores. The paper-size
+  # rows ran 3000 (train.max_steps=3000). d3rlpy's DT schedule counts tokens (warm-up over 10240, decay
+  # over 30 M), so a run cut at 2000 is the run this budget makes.
+  max_steps: 2000
   batch_size: 64
   learning_rate: 0.001
   num_threads: 2

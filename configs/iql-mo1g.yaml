@@ -2,12 +2,13 @@
 # (film_pip/planners/offline_rl.py), on every state of the expert episodes that PIP's
 # configs/compile-mo1g.yaml draws its states from (same episodes, same seed).
 # The "strong" network is this config's; the paper's appendix size: planner.size=paper.
-# Train: film-pip train configs/iql-mo1g.yaml  (at most 30 min on 2 CPU cores)
+# Train: film-pip train configs/iql-mo1g.yaml  (at most 30 min on 2 CPU cores; it writes runs/iql-mo1g/final, which is
+# the shipped builtin:iql-mo1g)
 # Evaluate: film-pip eval configs/iql-mo1g.yaml --episodes E.jsonl --output R.jsonl
 base: compile-mo1g.yaml
 planner:
   type: iql
-  checkpoint: runs/iql-mo1g/final
+  checkpoint: builtin:iql-mo1g
   size: strong
 onthefly:
   # a policy answers one move at a time; a move into a known obstacle is refused, counted, and ends

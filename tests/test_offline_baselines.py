@@ -206,7 +206,9 @@ def test_the_strong_size_tells_the_encoder_where_the_target_is(tmp_path):
 
 
 SHIPPED = {"bc-mo1g": "mo1g-canonical-n1000-seed100", "bc-p-mo2g": "p-mo2g-canonical-n1000-seed200",
-           "cql-mo1g": "mo1g-canonical-n1000-seed100", "cql-p-mo2g": "p-mo2g-canonical-n1000-seed200"}
+           "cql-mo1g": "mo1g-canonical-n1000-seed100", "cql-p-mo2g": "p-mo2g-canonical-n1000-seed200",
+           "td3bc-mo1g": "mo1g-canonical-n1000-seed100", "iql-mo1g": "mo1g-canonical-n1000-seed100",
+           "dt-mo1g": "mo1g-canonical-n1000-seed100"}
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))
@@ -219,16 +221,21 @@ def test_the_shipped_baselines_replay_their_reported_episodes(name, tmp_path):
     cfg = load_config(root / f"configs/{name}.yaml")
     assert cfg.planner.checkpoint == f"builtin:{name}"
     world = CompileWorld(cfg.world)
-    episodes = [e for e in world.read(root / "benchmarks" / "episodes" / f"{SHIPPED[name]}.jsonl")][:30]
-    out = tmp_path / "r.jsonl"
-    evaluate(build_planner(cfg.planner), episodes, cfg.onthefly, batch_size=cfg.eval.batch_size, progress=False,
-             make_task=world.make_task, output=out)
     setting, kind = name.split("-", 1)[1], name.split("-")[0]
     reported = (root / "benchmarks" / "results" / "runs" / f"{setting}-{kind}-strong.jsonl").read_text().splitlines()
     want = {r["id"]: (r["success"], r["trajectory"]) for r in map(json.loads, reported)}
+    # the first episodes (8 for DT, which reads its whole context one episode at a time; else 30) and the first
+    # 3 reported successes: the replay checks both outcomes, also for the rows that succeed on a few percent
+    episodes = list(world.read(root / "benchmarks" / "episodes" / f"{SHIPPED[name]}.jsonl"))
+    wins = [e.id for e in episodes if want[e.id][0]][:3]
+    first = 8 if kind == "dt" else 30
+    episodes = [e for k, e in enumerate(episodes) if k < first or e.id in wins]
+    out = tmp_path / "r.jsonl"
+    evaluate(build_planner(cfg.planner), episodes, cfg.onthefly, batch_size=cfg.eval.batch_size, progress=False,
+             make_task=world.make_task, output=out)
     got = [json.loads(line) for line in out.read_text().splitlines()]
-    assert len(got) == 30 and all((r["success"], r["trajectory"]) == want[r["id"]] for r in got)
-    assert 0 < sum(r["success"] for r in got) < 30  # the rows succeed and fail: the replay checks both
+    assert len(got) == len(episodes) and all((r["success"], r["trajectory"]) == want[r["id"]] for r in got)
+    assert 0 < sum(r["success"] for r in got) < len(got)
 
 
 @pytest.mark.parametrize("name", ["dp-mo1g", "dd-mo1g"])
