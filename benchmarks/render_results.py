@@ -131,7 +131,9 @@ def _provenance(data: dict) -> str:
 
 
 # the improved FILM-style planner keeps its benchmark key (--rows "FMM (FILM's exploration)") and file names
-ALFRED_LABELS = {"FMM (FILM's exploration)": "FILM-style FMM (improved; `--rows \"FMM (FILM's exploration)\"`)"}
+ALFRED_LABELS = {"FMM (FILM's exploration)": "FILM-style FMM (improved; `--rows \"FMM (FILM's exploration)\"`)",
+                 # its collisions under full observability are not yet explained (benchmarks/NOTES.md, issue 32)
+                 "FILM (FMM, exact)": "FILM (FMM, exact; first run, its collisions not yet explained: NOTES)"}
 
 
 def alfred_table() -> list[str]:
