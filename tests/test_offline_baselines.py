@@ -205,13 +205,11 @@ def test_the_strong_size_tells_the_encoder_where_the_target_is(tmp_path):
     assert not torch.equal(a, b)
 
 
-SHIPPED = {"bc-mo1g": "mo1g-canonical-n1000-seed100", "bc-p-mo2g": "p-mo2g-canonical-n1000-seed200",
-           "cql-mo1g": "mo1g-canonical-n1000-seed100", "cql-p-mo2g": "p-mo2g-canonical-n1000-seed200",
-           "td3bc-mo1g": "mo1g-canonical-n1000-seed100", "iql-mo1g": "mo1g-canonical-n1000-seed100",
-           "dt-mo1g": "mo1g-canonical-n1000-seed100"}
+SHIPPED = ["bc-mo1g", "bc-p-mo2g", "cql-mo1g", "cql-p-mo2g", "dt-mo1g", "iql-mo1g", "td3bc-mo1g"]
+REPORTED_EPISODES = {"mo1g": "mo1g-canonical-n1000-seed100", "p-mo2g": "p-mo2g-canonical-n1000-seed200"}
 
 
-@pytest.mark.parametrize("name", sorted(SHIPPED))
+@pytest.mark.parametrize("name", SHIPPED)
 def test_the_shipped_baselines_replay_their_reported_episodes(name, tmp_path):
     """``film-pip eval configs/<baseline>-<setting>.yaml`` plans with ``builtin:<baseline>-<setting>`` and walks
     the reported trajectories of its Table 2 row (benchmarks/results/runs/), episode for episode."""
@@ -226,7 +224,7 @@ def test_the_shipped_baselines_replay_their_reported_episodes(name, tmp_path):
     want = {r["id"]: (r["success"], r["trajectory"]) for r in map(json.loads, reported)}
     # the first episodes (8 for DT, which reads its whole context one episode at a time; else 30) and the first
     # 3 reported successes: the replay checks both outcomes, also for the rows that succeed on a few percent
-    episodes = list(world.read(root / "benchmarks" / "episodes" / f"{SHIPPED[name]}.jsonl"))
+    episodes = list(world.read(root / "benchmarks" / "episodes" / f"{REPORTED_EPISODES[setting]}.jsonl"))
     wins = [e.id for e in episodes if want[e.id][0]][:3]
     first = 8 if kind == "dt" else 30
     episodes = [e for k, e in enumerate(episodes) if k < first or e.id in wins]
