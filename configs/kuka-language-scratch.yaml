@@ -1,6 +1,7 @@
 # Kuka with language, one command from scratch (issue 28): a recipe toward the shipped language planner,
 # not yet good enough (builtin:kuka-language, configs/kuka-language.yaml, stays shipped). At 6500 UNet steps it
-# satisfied 99.0 / 99.0 / 92.33 / 91.0 % on the dev paraphrases (seed 700) against 97 % wanted. Two stages in one run (film_pip/training.py):
+# satisfied 99.0 / 99.0 / 92.33 / 91.0 % on the dev paraphrases (seed 700) against 97 % wanted; with
+# data.episodes=32000, 100 / 100 / 91.0 / 95.0 (benchmarks/NOTES.md). Two stages in one run (film_pip/training.py):
 #   1. the phrasing reader learns to write, for each sentence said, the canonical sentence of the same
 #      constraint ("Stack X cube on top of Y cube."), from sentences of the instruction grammar
 #      (adapters/kuka/grammar.py, which never says a sentence of an evaluation set) and the templates;

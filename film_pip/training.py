@@ -82,11 +82,20 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
         noisy = sched.add_noise(x0, noise, t)
     labels = torch.from_numpy(dataset.labels[idx.numpy()].astype("int64")).to(device)
     canvas = pipe.encode_canvas(labels)
-    texts = [dataset.instructions[i] for i in dataset.instruction_ids[idx.numpy()]]
+    ids = dataset.instruction_ids[idx.numpy()]
+    # behind a phrasing reader (trained on its own steps before) the UNet reads the canonical phrasing that
+    # the reader writes; teacher-forced, it reads the data set's own canonical phrasing, the same word
+    # pieces once the reader writes right, and no reader pass over every phrasing said (6.5 of the Kuka
+    # language planner's minutes)
+    forced = pipe.phrasing_reader is not None and dataset.instruction_canonical
+    if forced:
+        texts = [dataset.instruction_canonical[i] or dataset.instructions[i] for i in ids]
+    else:
+        texts = [dataset.instructions[i] for i in ids]
     if instruction_dropout > 0:
         dropped = torch.rand(len(texts), generator=generator) < instruction_dropout
         texts = [UNCONDITIONAL if d else t for t, d in zip(texts, dropped.tolist())]
-    tokens, mask = pipe.encode_instructions(texts)
+    tokens, mask = (pipe.embed_instructions if forced else pipe.encode_instructions)(texts)
     spatial, cond = pipe.condition(canvas, tokens.to(device), mask.to(device))
     pred = pipe.unet(pipe.denoise_step_input(spatial, noisy), t, **cond).sample
     kind = sched.config.prediction_type

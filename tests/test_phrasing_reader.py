@@ -35,6 +35,30 @@ def test_untrained_reader_refuses_and_each_sentence_is_written_alone(minilm_enco
         pipe.phrasing_reader.set_geometry(40, words)
 
 
+def test_the_unet_trains_on_the_canonical_phrasing_without_a_reader_pass(minilm_encoder, tiny_model_cfg):
+    """Behind a phrasing reader the UNet's training reads each state's canonical phrasing (teacher-forced):
+    an untrained reader, which refuses to write, is never asked, and no phrasing as said is encoded."""
+    import numpy as np
+
+    from film_pip.data import PlanDataset
+    from film_pip.training import diffusion_loss
+
+    pipe = _pipe(minilm_encoder, tiny_model_cfg)
+    said = ["Put red on blue.", "Blue goes under red, please."]
+    canon = ["Stack red cube on top of blue cube.", "Stack red cube on top of blue cube."]
+    n = 4
+    ds = PlanDataset(labels=np.zeros((n, 8, 8), np.int16), vocabulary=["red cube", "blue cube"],
+                     instruction_ids=np.array([0, 1, 0, 1], np.int32), instructions=said,
+                     path=np.zeros((n, 8, 8), np.uint8), goal=np.zeros((n, 8, 8), np.float16),
+                     instruction_canonical=canon)
+    loss = diffusion_loss(pipe, ds, torch.arange(n), torch.Generator().manual_seed(0), 4.0, torch.device("cpu"))
+    assert torch.isfinite(loss)
+    assert canon[0] in pipe._instructions and not set(said) & set(pipe._instructions)
+    with pytest.raises(ValueError, match="not been trained"):  # the said phrasings would need the reader
+        diffusion_loss(pipe, PlanDataset(**{**ds.__dict__, "instruction_canonical": None}), torch.arange(n),
+                       torch.Generator().manual_seed(0), 4.0, torch.device("cpu"))
+
+
 def test_written_word_pieces_read_back_as_the_canonical_states(minilm_encoder):
     """What the reader writes is read by the encoder as the canonical phrasing itself: the round trip
     through the written text gives the canonical phrasing's states exactly."""
