@@ -132,8 +132,8 @@ def _provenance(data: dict) -> str:
 
 # the improved FILM-style planner keeps its benchmark key (--rows "FMM (FILM's exploration)") and file names
 ALFRED_LABELS = {"FMM (FILM's exploration)": "FILM-style FMM (improved; `--rows \"FMM (FILM's exploration)\"`)",
-                 # its collisions under full observability are not yet explained (benchmarks/NOTES.md, issue 32)
-                 "FILM (FMM, exact)": "FILM (FMM, exact; first run, its collisions not yet explained: NOTES)"}
+                 # why its episodes fail: python benchmarks/alfred_failures.py (benchmarks/NOTES.md, issue 32)
+                 "FILM (FMM, exact)": "FILM (FMM, exact; its failures: `benchmarks/alfred_failures.py`, NOTES)"}
 
 
 def alfred_table() -> list[str]:

@@ -103,11 +103,10 @@ def train_diffusion_1d(cfg: ExperimentConfig, planner_cls: type, resume: bool = 
     world = registry.worlds.get(cfg.world.type)(cfg.world)
     world.require(getattr(planner_cls, "capability", "expert_rollouts"), f"train (planner.type={cfg.planner.type})")
     vocabulary = world.vocabulary()
-    extras = planner_cls.world_extras(world) if hasattr(planner_cls, "world_extras") else {}
+    extras = planner_cls.world_extras(world)
     data = {k: torch.from_numpy(v) for k, v in _examples(cfg, world, planner_cls, out, log).items()}
     h, w = data["obs"].shape[-2:]
-    nets = planner_cls.build_networks(cfg.planner, len(vocabulary), h, w,
-                                      **({**extras, "vocabulary": vocabulary} if extras else {}))
+    nets = planner_cls.build_networks(cfg.planner, len(vocabulary), h, w, vocabulary=vocabulary, **extras)
     loss_of = getattr(planner_cls, "loss", None) or (
         lambda nets_, batch, sched, gen: diffusion_1d_loss(planner_cls.kind, nets_, batch, sched, gen))
     params = [p for m in nets.values() for p in m.parameters()]

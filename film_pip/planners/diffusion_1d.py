@@ -13,7 +13,7 @@ import copy
 import json
 import time
 from pathlib import Path
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 import torch
@@ -57,7 +57,13 @@ class Diffusion1DPlanner(Planner):
         self.generator = torch.Generator().manual_seed(config.seed)
 
     @classmethod
-    def build_networks(cls, config: Diffusion1DConfig, vocabulary_size: int, height: int, width: int) -> dict:
+    def world_extras(cls, world: Any) -> dict:
+        """What the planner needs from the world beside its vocabulary (``build_networks``' keywords)."""
+        return {}
+
+    @classmethod
+    def build_networks(cls, config: Diffusion1DConfig, vocabulary_size: int, height: int, width: int,
+                       vocabulary: list[str] = ()) -> dict:
         size = SIZES[config.size]
         nets = {"grid_vector": GridVector(vocabulary_size, height, width, size["embed_dim"], size["condition_channels"]),
                 "unet": build_unet_1d(plan_channels(cls.kind), size["condition_channels"], config.horizon,

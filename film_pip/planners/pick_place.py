@@ -97,6 +97,11 @@ def pick_place_dataset(rollouts: Iterable[PickPlaceRollout], vocabulary: list[st
                       action_size=len(objects) * (len(objects) + 1))
 
 
+
+def pick_place_extras(world: Any) -> dict:
+    """What a pick-and-place planner keeps of the world beside its vocabulary: the objects it moves."""
+    return {"objects": list(world.pick_place_objects())}
+
 class PickPlaceEncoder(Encoder):
     def __init__(self, shape, vocabulary_size: int, object_ids: list[int], embed_dim: int,
                  conv_channels: list[int], fc: list[int], object_pool: bool):
@@ -184,7 +189,7 @@ class PickPlacePlanner(OfflineRLPlanner):
 
     @classmethod
     def world_extras(cls, world: Any) -> dict:
-        return {"objects": list(world.pick_place_objects())}
+        return pick_place_extras(world)
 
     @classmethod
     def export(cls, world: Any, cfg: Any, log) -> MDPDataset:

@@ -31,7 +31,8 @@ from film_pip.config import TypedConfig
 from film_pip.models.modeling_diffusion_1d import InverseDynamics, build_unet_1d, denoise_input, make_scheduler_1d
 from film_pip.models.modeling_pick_place import PickPlaceConditioner
 from film_pip.planners.base import Planner, required_checkpoint
-from film_pip.planners.pick_place import action_id, action_move, paint_move, pick_place_observation, table_paint
+from film_pip.planners.pick_place import (action_id, action_move, paint_move, pick_place_extras, pick_place_observation,
+                                         table_paint)
 from film_pip.types import Plan, PlanRequest
 
 SIZES = {"paper": {"embed_dim": 4, "conv_channels": [16, 16], "condition_channels": 16, "block_out_channels": [16, 32],
@@ -104,7 +105,7 @@ class PickPlaceDDPlanner(Planner):
     # -- training hooks (film_pip/diffusion_1d_training.py) ------------------------------------------
     @classmethod
     def world_extras(cls, world: Any) -> dict:
-        return {"objects": list(world.pick_place_objects())}
+        return pick_place_extras(world)
 
     @classmethod
     def build_networks(cls, config: Config, vocabulary_size: int, height: int, width: int,
