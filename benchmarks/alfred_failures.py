@@ -17,7 +17,7 @@ import collections
 import json
 from pathlib import Path
 
-SUCCESS_RADIUS_M = 1.5  # the map-level world's success radius (docs/worlds.md)
+from adapters.alfred.task import SUCCESS_RADIUS_M
 
 
 def read_result_lines(path: Path) -> list[dict]:

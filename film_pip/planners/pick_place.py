@@ -97,10 +97,10 @@ def pick_place_dataset(rollouts: Iterable[PickPlaceRollout], vocabulary: list[st
                       action_size=len(objects) * (len(objects) + 1))
 
 
-
 def pick_place_extras(world: Any) -> dict:
     """What a pick-and-place planner keeps of the world beside its vocabulary: the objects it moves."""
     return {"objects": list(world.pick_place_objects())}
+
 
 class PickPlaceEncoder(Encoder):
     def __init__(self, shape, vocabulary_size: int, object_ids: list[int], embed_dim: int,
