@@ -20,7 +20,7 @@ train:
   # 2000 steps, set on time: 3000 steps of the strong actor-critic took 40 min beside other trainings on
   # MO1G, past the 30-minute budget on the 2 cores; 2000 took 25.6 min. d3rlpy's IQL learning rates are
   # constant, so a run cut at its checkpoint-2000 is the run this budget makes. The MO1G paper-size row
-  # ran 3000 steps (train.max_steps=3000); the P-MO2G one is still to run.
+  # ran 3000 steps (train.max_steps=3000); the P-MO2G one ran these 2000.
   max_steps: 2000
   batch_size: 64
   learning_rate: 0.001
