@@ -21,16 +21,18 @@ from adapters.alfred.task import SUCCESS_RADIUS_M
 
 
 def read_result_lines(path: Path) -> list[dict]:
-    """The whole JSON lines of a result file; a cut or broken line is named and skipped."""
-    rows = []
+    """The whole JSON lines of a result file, one per id as the world's summary counts them (the last); a cut
+    or broken line is named and skipped."""
+    rows = {}
     for lineno, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
         if not line.strip():
             continue
         try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError as err:
-            print(f"{path}:{lineno}: skipped, not a whole JSON line ({err.msg})")
-    return rows
+            row = json.loads(line)
+            rows[row["id"]] = row
+        except (json.JSONDecodeError, KeyError, TypeError) as err:
+            print(f"{path}:{lineno}: skipped, not a whole result line ({err})")
+    return list(rows.values())
 
 
 def failure_class(result: dict, metrics: dict) -> str | None:

@@ -87,11 +87,12 @@ def diffusion_loss(pipe: PIPPipeline, dataset: PlanDataset, idx: torch.Tensor, g
     # the reader writes; teacher-forced, it reads the data set's own canonical phrasing, the same word
     # pieces once the reader writes right, and no reader pass over every phrasing said (6.5 of the Kuka
     # language planner's minutes)
-    forced = pipe.phrasing_reader is not None and dataset.instruction_canonical
-    if forced:
-        texts = [dataset.instruction_canonical[i] or dataset.instructions[i] for i in ids]
-    else:
-        texts = [dataset.instructions[i] for i in ids]
+    texts = [dataset.instructions[i] for i in ids]
+    forced = pipe.phrasing_reader is not None and bool(dataset.instruction_canonical)
+    if forced:  # a state without a canonical phrasing reads what the reader writes, as it will in planning
+        canonical = dataset.instruction_canonical
+        written = iter(pipe.read_phrasings([t for i, t in zip(ids, texts) if not canonical[i]]))
+        texts = [canonical[i] or next(written) for i in ids]
     if instruction_dropout > 0:
         dropped = torch.rand(len(texts), generator=generator) < instruction_dropout
         texts = [UNCONDITIONAL if d else t for t, d in zip(texts, dropped.tolist())]

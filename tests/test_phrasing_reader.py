@@ -57,6 +57,9 @@ def test_the_unet_trains_on_the_canonical_phrasing_without_a_reader_pass(minilm_
     with pytest.raises(ValueError, match="not been trained"):  # the said phrasings would need the reader
         diffusion_loss(pipe, PlanDataset(**{**ds.__dict__, "instruction_canonical": None}), torch.arange(n),
                        torch.Generator().manual_seed(0), 4.0, torch.device("cpu"))
+    with pytest.raises(ValueError, match="not been trained"):  # a state without one reads the reader's writing
+        diffusion_loss(pipe, PlanDataset(**{**ds.__dict__, "instruction_canonical": [canon[0], None]}),
+                       torch.arange(n), torch.Generator().manual_seed(0), 4.0, torch.device("cpu"))
 
 
 def test_written_word_pieces_read_back_as_the_canonical_states(minilm_encoder):
