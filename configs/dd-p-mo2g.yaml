@@ -3,12 +3,13 @@
 # (film_pip/planners/diffusion_1d.py), DDIM as PIP, on every state of the expert rollouts that the
 # offline-RL baselines use (the episodes and seed of configs/compile-p-mo2g.yaml).
 # The "strong" network is this config's; the paper-like small one: planner.size=paper.
-# Train: film-pip train configs/dd-p-mo2g.yaml  (at most 30 min on 2 CPU cores)
+# Train: film-pip train configs/dd-p-mo2g.yaml  (at most 30 min on 2 CPU cores; it writes runs/dd-p-mo2g/final, which is
+# the shipped builtin:dd-p-mo2g)
 # Evaluate: film-pip eval configs/dd-p-mo2g.yaml --episodes E.jsonl --output R.jsonl
 base: compile-p-mo2g.yaml
 planner:
   type: dd
-  checkpoint: runs/dd-p-mo2g/final
+  checkpoint: builtin:dd-p-mo2g
   size: strong
   horizon: 16
   num_inference_steps: 5

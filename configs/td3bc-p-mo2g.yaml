@@ -3,12 +3,13 @@
 # configs/compile-p-mo2g.yaml draws its states from (same episodes and seed), and its 2 off-path
 # rollouts per episode (a few random moves, then the expert from there).
 # The "strong" network is this config's; the paper's appendix size: planner.size=paper.
-# Train: film-pip train configs/td3bc-p-mo2g.yaml  (at most 30 min on 2 CPU cores)
+# Train: film-pip train configs/td3bc-p-mo2g.yaml  (at most 30 min on 2 CPU cores; it writes runs/td3bc-p-mo2g/final, which is
+# the shipped builtin:td3bc-p-mo2g)
 # Evaluate: film-pip eval configs/td3bc-p-mo2g.yaml --episodes E.jsonl --output R.jsonl
 base: compile-p-mo2g.yaml
 planner:
   type: td3bc
-  checkpoint: runs/td3bc-p-mo2g/final
+  checkpoint: builtin:td3bc-p-mo2g
   size: strong
 onthefly:
   # a policy answers one move at a time; a move into a known obstacle is refused, counted, and ends
