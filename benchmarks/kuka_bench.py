@@ -42,14 +42,17 @@ ROWS = {  # row -> (config per task, overrides, instructions of the episodes)
     # a decision diffuser over the cubes' next states, its move read by inverse dynamics (issue 33)
     "DD w/ one-hot": ("configs/kuka-dd.yaml", [], "simple"),
     "PIP w/ one-hot": ("configs/kuka-{task}-onehot.yaml", [], "simple"),
-    "PIP w/ SI": ("configs/kuka-{task}.yaml", [], "simple"),
-    "PIP w/ CI, paper protocol": ("configs/kuka-{task}.yaml", [], "complex"),
-    "PIP w/ CI, grammar + MiniLM": ("configs/kuka-language.yaml", [], "complex"),
-    # the same grammar-trained planner on the two trained templates
-    "PIP w/ SI, grammar + MiniLM": ("configs/kuka-language.yaml", [], "simple"),
+    # the SI planner: kuka-si fine-tuned three times on the templates (builtin:kuka-si-ft3)
+    "PIP w/ SI": ("configs/kuka-si-ft3.yaml", [], "simple"),
+    # the paper's protocol: a planner trained on the two templates only (builtin:kuka-si), no reader
+    "PIP w/ CI, paper protocol": ("configs/kuka-{task}-templates.yaml", [], "complex"),
+    # the language planner (builtin:kuka-language, one command from scratch: configs/kuka-stack.yaml)
+    "PIP w/ CI, grammar + MiniLM": ("configs/kuka-{task}.yaml", [], "complex"),
+    # the same language planner on the two templates
+    "PIP w/ SI, grammar + MiniLM": ("configs/kuka-{task}.yaml", [], "simple"),
     "expert": ("configs/kuka-{task}.yaml", ["planner.type=expert"], "simple"),
     # the paraphrases checkpoints and settings are chosen on (seed 700), never a reported figure
-    "PIP, dev paraphrases (choice set)": ("configs/kuka-language.yaml", [], "dev"),
+    "PIP, dev paraphrases (choice set)": ("configs/kuka-{task}.yaml", [], "dev"),
 }
 # Table 3 of the paper as printed: single stack, single rearrange, multi stack, multi rearrange (None: not
 # reported). The paper quotes Diffuser's and Decision Diffuser's figures from their own papers (its [26], [27]).
@@ -82,7 +85,7 @@ def table3(args) -> None:
             continue
         for mode, task in COLUMNS:
             config = config_t.format(task=task)
-            if args.si_checkpoint and row in ("PIP w/ SI", "PIP w/ CI, grammar + MiniLM", "PIP w/ SI, grammar + MiniLM",
+            if args.si_checkpoint and row in ("PIP w/ CI, grammar + MiniLM", "PIP w/ SI, grammar + MiniLM",
                                               "PIP, dev paraphrases (choice set)"):
                 overrides = [o for o in overrides if not o.startswith("planner.checkpoint=")] + [
                     f"planner.checkpoint={args.si_checkpoint}"]
@@ -195,7 +198,7 @@ def main() -> None:
     s.add_argument("--rows", nargs="*", default=None)
     s.add_argument("--fresh", action="store_true", help="discard a cell's earlier results instead of resuming")
     s.add_argument("--si-checkpoint", default=None,
-                   help="a run's checkpoint for the SI and CI rows instead of the configs' (builtin:kuka-si-ft3)")
+                   help="a run's checkpoint for the language planner's rows instead of the configs' (builtin:kuka-language)")
     sub.add_parser("recompute")
     s = sub.add_parser("timing")
     s.add_argument("--n", type=int, default=40, help="multi-stack scenes, each planned --repeats times per planner")

@@ -1,6 +1,6 @@
 """Which first move does a Kuka planner paint, by how the first sentence opens? (multi mode)
 
-    python benchmarks/kuka_first_move.py                       # the shipped SI planner (kuka-si-ft3) on multi rearrange
+    python benchmarks/kuka_first_move.py                       # the shipped language planner (builtin:kuka-language) on multi rearrange
     python benchmarks/kuka_first_move.py --task stack planner.checkpoint=runs/X/final
 
 Each fresh episode's opening scene is painted once, in batches, and read as psi reads it (no physics).

@@ -41,7 +41,7 @@ PAPER_T1 = {  # Table 1 of the paper (full ALFRED tasks, so not the same measure
 }
 METRIC_NAMES = {"executed_sr": "executed SR", "path_f1": "path F1", "sr": "SR", "plw_sr": "PLW-SR",
                 "satisfied": "satisfied %"}
-TRAIN_CONFIG = {"alfred-nav": "alfred-nav-pip", "alfred-nav-instruction": "alfred-nav-pip-instruction", "kuka-si": "kuka-stack", "kuka-onehot": "kuka-stack-onehot", "kuka-bc": "kuka-bc"}
+TRAIN_CONFIG = {"alfred-nav": "alfred-nav-pip", "alfred-nav-instruction": "alfred-nav-pip-instruction", "kuka-si": "kuka-stack-templates", "kuka-language": "kuka-stack", "kuka-onehot": "kuka-stack-onehot", "kuka-bc": "kuka-bc"}
 PAPER_NAME = {"PIP": "Ours", "PIP - o": "Ours - o", "PIP - g": "Ours - g"}
 
 
@@ -188,15 +188,19 @@ KUKA_CHOSEN_ON = {
     "PIP w/ one-hot": "kuka-onehot-ft1 chosen on multi-mode seeds 500-800, the reported 500 and 600 among them",
     "PIP w/ SI": "kuka-si-ft3 chosen on multi-mode seeds 500-700, the reported 500 and 600 among them; "
                  "confirmed on seeds 800 and 900, which chose nothing (99.25 % multi rearrange)",
-    "PIP w/ CI, paper protocol": "the SI row's checkpoint; nothing chosen on paraphrases",
-    "PIP w/ CI, grammar + MiniLM": "builtin:kuka-language: kuka-si-ft3 behind the phrasing reader, which writes "
-                                   "the canonical sentence of each sentence; the reader's design chosen on the "
-                                   "templates and dev paraphrases at seeds 10011 / 10700 (learning curve), on "
-                                   "fresh multi-stack templates at seed 4242 (word pieces, not states) and on "
-                                   "the dev choice set at seed 700 (a sentence at a time); the switch to word "
-                                   "pieces followed a diagnosis that also read which seed-500 episodes the "
-                                   "states reader failed (no setting tuned on them); never on the CI sentences",
-    "PIP w/ SI, grammar + MiniLM": "the grammar row's checkpoint",
+    "PIP w/ CI, paper protocol": "builtin:kuka-si (configs/kuka-stack-templates.yaml, the two templates only, "
+                                 "no reader); nothing chosen on paraphrases",
+    "PIP w/ CI, grammar + MiniLM": "builtin:kuka-language, one command from scratch (configs/kuka-stack.yaml): "
+                                   "the phrasing reader writes the canonical sentence of each sentence and a new "
+                                   "UNet reads MiniLM's centred, whitened states of it. The reader's design was "
+                                   "chosen on the templates and dev paraphrases at seeds 10011 / 10700 (learning "
+                                   "curve), on fresh multi-stack templates at seed 4242 and on the dev choice set "
+                                   "at seed 700; the switch to word pieces followed a diagnosis that also read "
+                                   "which seed-500 episodes an earlier reader failed (no setting tuned on them). "
+                                   "The whitening's ridge (0.01) was set from the token statistics of the "
+                                   "canonical sentences, no episode played; the run was accepted on the dev "
+                                   "choice set (seed 700) before seeds 500 and 600 ran; never on the CI sentences",
+    "PIP w/ SI, grammar + MiniLM": "the grammar row's checkpoint (builtin:kuka-language), on the two templates",
     "expert": "no settings",
     "PIP, dev paraphrases (choice set)": "the choice set itself: not a reported figure",
 }

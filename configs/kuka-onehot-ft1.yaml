@@ -1,5 +1,5 @@
 # kuka-onehot-ft1: kuka-onehot (configs/kuka-stack-onehot.yaml) fine-tuned on 12000 fresh episodes (data
-# seed 2) drawn as configs/kuka-si-ft3.yaml draws them: of every 9 episodes 4 multi rearrange, 2 multi
+# seed 2) drawn as configs/kuka-stack.yaml draws them: of every 9 episodes 4 multi rearrange, 2 multi
 # stack, 2 single rearrange and 1 single stack.
 # Train: film-pip train configs/kuka-onehot-ft1.yaml  (21 min on 2 CPU cores)
 base: kuka-stack-onehot.yaml

@@ -192,6 +192,12 @@ class PIPModelSection(StrictModel):
         False, description="subtract the mean token of the training instructions (kept in the checkpoint): "
         "sentences from one template share most of their embedding, and what tells them apart is the rest"
     )
+    token_whiten: float | None = Field(
+        None, gt=0, description="after centring, whiten the tokens over the training instructions' tokens "
+        "(ZCA with this ridge, as a fraction of the largest variance; kept in the checkpoint), rescaled to the "
+        "centred tokens' RMS: in the canonical Kuka sentences 14 % of the centred energy tells the colours "
+        "apart, 47 % at ridge 0.01 (needs token_center)"
+    )
     label_center: bool = Field(
         False, description="subtract the mean label embedding of the training vocabulary (kept in the "
         "checkpoint) before scaling: 'red cube' and 'green cube' share most of a sentence embedding"
@@ -227,6 +233,8 @@ class PIPModelSection(StrictModel):
     def _regression_predicts_the_plan(self) -> "PIPModelSection":
         if self.objective == "regression" and self.prediction_type != "sample":
             raise ValueError("model.objective: regression predicts the plan itself; set model.prediction_type: sample")
+        if self.token_whiten is not None and not self.token_center:
+            raise ValueError("model.token_whiten: whitening follows the centring; set model.token_center: true")
         return self
 
 

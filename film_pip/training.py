@@ -197,6 +197,8 @@ def init_weights(pipe: PIPPipeline, spec: str, log: Callable[[str], None] = prin
         # refitted on other instructions, the centring moves every token the source network reads: the
         # Kuka SI planner fell from 100 to 21 % satisfied on its own templates that way (NOTES)
         pipe.token_mean = source.token_mean.clone()
+        if pipe.model_cfg.token_whiten is not None and source.token_whitening is not None:
+            pipe.token_whitening = source.token_whitening.clone()
     log(f"initialised from {spec}" + (" (its token centring kept)" if source.token_mean is not None else ""))
 
 

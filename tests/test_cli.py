@@ -86,7 +86,7 @@ def test_missing_checkpoint_is_a_clear_error(tmp_path):
     res = CliRunner().invoke(main, ["eval", str(cfg), "--episodes", str(eps), "--output", str(tmp_path / "o.jsonl")])
     assert res.exit_code != 0 and "no PIP checkpoint" in res.output
     shipped = sorted(d.parent.name for d in BUILTIN_DIR.glob("*/planner_config.json"))
-    assert {"kuka-onehot", "kuka-si-ft3"} <= set(shipped)
+    assert {"kuka-onehot", "kuka-language"} <= set(shipped)
     assert ", ".join(f"builtin:{n}" for n in shipped) in res.output  # every shipped checkpoint is named
 
 

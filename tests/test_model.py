@@ -181,6 +181,44 @@ def test_token_center_subtracts_the_training_mean_and_is_saved(tmp_path, onehot_
     torch.testing.assert_close(PIPPipeline.from_pretrained(tmp_path / "ckpt").token_mean, pipe.token_mean)
 
 
+def test_whitening_evens_out_the_variances_and_keeps_the_rms():
+    from film_pip.models.pipeline_pip import whitening_matrix
+
+    g = torch.Generator().manual_seed(0)
+    x = torch.randn(4000, 3, generator=g) * torch.tensor([10.0, 1.0, 0.1])
+    x = x - x.mean(0)
+    y = x @ whitening_matrix(x, 1e-6)
+    spread = y.var(0)
+    assert float(spread.max() / spread.min()) < 1.1  # 10000 : 1 before
+    torch.testing.assert_close(y.pow(2).sum(-1).mean(), x.pow(2).sum(-1).mean(), rtol=1e-4, atol=0)
+    # a ridge of 1 % of the largest variance (100) caps the weakest direction's gain (variance 0.01) at
+    # sqrt(101 / 1.01) = 10 times the strongest's: their spreads go from 1 : 100 to about 1 : 10
+    ridged = (x @ whitening_matrix(x, 0.01)).std(0)
+    assert 0.08 < float(ridged[2] / ridged[0]) < 0.12
+
+
+def test_token_whiten_needs_centring_is_fitted_and_is_saved(tmp_path, onehot_encoder, tiny_data):
+    from tests.conftest import TINY_MODEL
+
+    with pytest.raises(ValueError, match="token_center"):
+        PIPModelSection(**{**TINY_MODEL, "token_whiten": 0.01})
+    cfg = PIPModelSection(**{**TINY_MODEL, "token_center": True, "token_whiten": 0.01})
+    pipe = _pipe(cfg, onehot_encoder, tiny_data)
+    pipe.token_mean = torch.zeros(onehot_encoder.token_dim)
+    tokens, mask = pipe.encode_instructions(["apple"])
+    with pytest.raises(ValueError, match="no whitening yet"):  # never silently unwhitened
+        pipe.condition(torch.zeros(1, 1, 8, 8), tokens, mask)
+    pipe.fit_token_mean(["apple apple apple banana", "carrot"])  # three tokens of unequal frequency
+    assert pipe.token_whitening.shape == (onehot_encoder.token_dim, onehot_encoder.token_dim)
+    _, cond = pipe.condition(torch.zeros(1, 1, 8, 8), tokens, mask)
+    centred = tokens[0, 0] - pipe.token_mean
+    torch.testing.assert_close(cond["encoder_hidden_states"][0, 0], centred @ pipe.token_whitening)
+    assert not torch.allclose(cond["encoder_hidden_states"][0, 0], centred)
+    pipe.save_pretrained(tmp_path / "ckpt")
+    loaded = PIPPipeline.from_pretrained(tmp_path / "ckpt")
+    torch.testing.assert_close(loaded.token_whitening, pipe.token_whitening)
+
+
 def test_label_center_shifts_every_label_by_the_training_mean(tmp_path, onehot_encoder, tiny_data):
     from tests.conftest import TINY_MODEL
 

@@ -166,7 +166,7 @@ def test_shipped_language_planner_moves_the_cube_its_words_put_on_top():
     from film_pip.config import load_config
     from film_pip.planners import build_planner
 
-    cfg = load_config("configs/kuka-language.yaml", ["planner.checkpoint=builtin:kuka-language"])
+    cfg = load_config("configs/kuka-stack.yaml")
     world, planner = KukaWorld(cfg.world), build_planner(cfg.planner)
     blocks = generate_episode("rearrange", "multi", 3, 31).blocks
     said = {(("red", "blue"), ("green", "yellow")): ["Put the blue cube under the red cube.",

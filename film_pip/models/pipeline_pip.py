@@ -11,6 +11,7 @@ frozen label-embedding table) and saves them diffusers-natively::
       instruction_reader/        only where model.text_reader_layers reads the tokens first
       phrasing_reader/           only where model.phrasing_reader_layers rewrites any phrasing first
       planner_config.json        text encoder, canvas vocabulary, world, model section
+      token_whitening.safetensors  only where model.token_whiten whitens the tokens
 
 The label table is not saved: it is rebuilt from the text encoder and the vocabulary, so an
 object name the model never saw is embedded on the fly rather than rejected.
@@ -26,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from safetensors.torch import load_file, save_file
 from diffusers import (DDIMScheduler, DPMSolverMultistepScheduler, UNet2DConditionModel,
                        UniPCMultistepScheduler)
 
@@ -44,11 +46,23 @@ OPTIONAL_COMPONENTS = {"map_encoder": MapVectorEncoder, "canvas_projection": Can
 
 UNCONDITIONAL = ""  # the instruction of classifier-free guidance's unconditional plan
 SENTENCE_END = re.compile(r"(?<=[.!?])\s+")
+TOKEN_WHITENING = "token_whitening.safetensors"
 
 
 def split_sentences(text: str) -> list[str]:
     """``model.sentence_tokens``: the sentences of an instruction, split after . ! or ? and a space."""
     return [s for s in SENTENCE_END.split(text.strip()) if s] or [text]
+
+
+def whitening_matrix(centred: torch.Tensor, ridge: float) -> torch.Tensor:
+    """(D, D) ZCA whitening of (N, D) centred tokens, with ``ridge`` x the largest variance added to every
+    variance, rescaled so that the whitened tokens keep the centred tokens' RMS."""
+    centred = centred.double()
+    lam, vectors = torch.linalg.eigh(centred.T @ centred / centred.shape[0])
+    lam = lam.clamp(min=0.0)
+    w = vectors @ torch.diag((lam + ridge * lam.max()).rsqrt()) @ vectors.T
+    scale = (centred.pow(2).sum(-1).mean() / (centred @ w).pow(2).sum(-1).mean()).sqrt()
+    return (w * scale).float()
 
 
 def make_scheduler(model_cfg: PIPModelSection) -> DDIMScheduler:
@@ -69,11 +83,12 @@ class PIPPipeline:
                  map_encoder: MapVectorEncoder | None = None, canvas_scale: float | None = None,
                  canvas_projection: CanvasProjection | None = None, token_mean: list[float] | None = None,
                  label_mean: list[float] | None = None, instruction_reader: InstructionReader | None = None,
-                 phrasing_reader: PhrasingReader | None = None):
+                 phrasing_reader: PhrasingReader | None = None, token_whitening: torch.Tensor | None = None):
         self.unet = unet
         self.instruction_reader = instruction_reader
         self.phrasing_reader = phrasing_reader
         self.token_mean = None if token_mean is None else torch.tensor(token_mean, dtype=torch.float32)
+        self.token_whitening = None if token_whitening is None else token_whitening.float()
         self.canvas_projection = canvas_projection
         self.scheduler = scheduler
         self.text_encoder = text_encoder
@@ -211,10 +226,14 @@ class PIPPipeline:
         return self.embed_instructions(self.read_phrasings(texts))
 
     def fit_token_mean(self, instructions: list[str]) -> None:
-        """``model.token_center``: the mean token over the distinct training instructions."""
+        """``model.token_center``: the mean token over the distinct training instructions, and with
+        ``model.token_whiten`` the whitening of the centred tokens."""
         distinct = list(dict.fromkeys(instructions))
         self.embed_instructions(distinct)  # fills the per-text cache of unpadded tokens
-        self.token_mean = torch.cat([self._instructions[t] for t in distinct]).float().mean(0)
+        tokens = torch.cat([self._instructions[t] for t in distinct]).float()
+        self.token_mean = tokens.mean(0)
+        if self.model_cfg.token_whiten is not None:
+            self.token_whitening = whitening_matrix(tokens - self.token_mean, self.model_cfg.token_whiten)
 
     def read_instructions(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
         """What the UNet reads of the encoder's tokens: centred, scaled and (with a text reader) read."""
@@ -222,6 +241,10 @@ class PIPPipeline:
             if self.token_mean is None:
                 raise ValueError("model.token_center: no token mean yet; call fit_token_mean(training instructions)")
             tokens = (tokens - self.token_mean.to(tokens.device, tokens.dtype)) * mask.unsqueeze(-1)
+        if self.model_cfg.token_whiten is not None:
+            if self.token_whitening is None:
+                raise ValueError("model.token_whiten: no whitening yet; call fit_token_mean(training instructions)")
+            tokens = tokens @ self.token_whitening.to(tokens.device, tokens.dtype)
         if self.instruction_reader is not None:
             # the reader's output is layer-normed to unit RMS, and at unit RMS the plans ignored it (the
             # same as the raw tokens before token_scale): the scale goes on what the UNet reads
@@ -330,6 +353,9 @@ class PIPPipeline:
             **self.meta,
         }
         (path / PLANNER_CONFIG).write_text(json.dumps(info, indent=2))
+        if self.token_whitening is not None:  # (D, D): too big for the JSON file
+            w = self.token_whitening.half() if fp16 else self.token_whitening
+            save_file({"token_whitening": w.contiguous()}, str(path / TOKEN_WHITENING))
 
     @classmethod
     def from_pretrained(cls, path: str | Path, text_encoder: TextEncoder | None = None,
@@ -351,8 +377,10 @@ class PIPPipeline:
         label_mean = info.pop("label_mean", None)
         info.pop("text_encoder")
         info.pop("format", None)
+        whitening = (load_file(str(path / TOKEN_WHITENING))["token_whitening"].float()
+                     if (path / TOKEN_WHITENING).is_file() else None)
         pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale,
-                   token_mean=token_mean, label_mean=label_mean, **optional)
+                   token_mean=token_mean, label_mean=label_mean, token_whitening=whitening, **optional)
         return pipe.to(device)
 
 
