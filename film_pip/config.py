@@ -233,6 +233,10 @@ class PIPModelSection(StrictModel):
     def _regression_predicts_the_plan(self) -> "PIPModelSection":
         if self.objective == "regression" and self.prediction_type != "sample":
             raise ValueError("model.objective: regression predicts the plan itself; set model.prediction_type: sample")
+        return self
+
+    @model_validator(mode="after")
+    def _whitening_follows_centring(self) -> "PIPModelSection":
         if self.token_whiten is not None and not self.token_center:
             raise ValueError("model.token_whiten: whitening follows the centring; set model.token_center: true")
         return self

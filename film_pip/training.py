@@ -279,6 +279,8 @@ def _train(cfg: ExperimentConfig, resume: bool, log: Callable[[str], None], prog
     pipe.embed_instructions(read or instructions)  # every distinct instruction, once
     if cfg.model.token_center and pipe.token_mean is None:
         pipe.fit_token_mean(read or instructions)
+    elif cfg.model.token_whiten is not None and pipe.token_whitening is None:
+        pipe.fit_token_whitening(read or instructions)  # around the centring kept from train.init_from
     frozen = set(tc.freeze)
     if frozen - set(pipe.components()):
         raise ValueError(f"train.freeze: {sorted(frozen - set(pipe.components()))} is not a part of this model "

@@ -217,6 +217,15 @@ def test_token_whiten_needs_centring_is_fitted_and_is_saved(tmp_path, onehot_enc
     pipe.save_pretrained(tmp_path / "ckpt")
     loaded = PIPPipeline.from_pretrained(tmp_path / "ckpt")
     torch.testing.assert_close(loaded.token_whitening, pipe.token_whitening)
+    pipe.save_pretrained(tmp_path / "half", fp16=True)  # shipped checkpoints: fp16, read back as float32
+    half = PIPPipeline.from_pretrained(tmp_path / "half").token_whitening
+    assert half.dtype == torch.float32
+    torch.testing.assert_close(half, pipe.token_whitening, rtol=1e-3, atol=1e-4)
+    # a centring kept from train.init_from stays; only the whitening is fitted around it
+    kept = pipe.token_mean.clone() + 0.25
+    pipe.token_mean, pipe.token_whitening = kept.clone(), None
+    pipe.fit_token_whitening(["apple apple apple banana", "carrot"])
+    assert torch.equal(pipe.token_mean, kept) and pipe.token_whitening is not None
 
 
 def test_label_center_shifts_every_label_by_the_training_mean(tmp_path, onehot_encoder, tiny_data):

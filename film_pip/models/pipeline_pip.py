@@ -228,12 +228,22 @@ class PIPPipeline:
     def fit_token_mean(self, instructions: list[str]) -> None:
         """``model.token_center``: the mean token over the distinct training instructions, and with
         ``model.token_whiten`` the whitening of the centred tokens."""
+        self.token_mean = self._distinct_tokens(instructions).mean(0)
+        if self.model_cfg.token_whiten is not None:
+            self.fit_token_whitening(instructions)
+
+    def fit_token_whitening(self, instructions: list[str]) -> None:
+        """``model.token_whiten``: the whitening of the distinct training instructions' tokens, centred on
+        the token mean the pipeline holds (a mean kept from ``train.init_from`` stays as it is)."""
+        if self.token_mean is None:
+            raise ValueError("model.token_whiten: no token mean yet; call fit_token_mean(training instructions)")
+        centred = self._distinct_tokens(instructions) - self.token_mean
+        self.token_whitening = whitening_matrix(centred, self.model_cfg.token_whiten)
+
+    def _distinct_tokens(self, instructions: list[str]) -> torch.Tensor:
         distinct = list(dict.fromkeys(instructions))
         self.embed_instructions(distinct)  # fills the per-text cache of unpadded tokens
-        tokens = torch.cat([self._instructions[t] for t in distinct]).float()
-        self.token_mean = tokens.mean(0)
-        if self.model_cfg.token_whiten is not None:
-            self.token_whitening = whitening_matrix(tokens - self.token_mean, self.model_cfg.token_whiten)
+        return torch.cat([self._instructions[t] for t in distinct]).float()
 
     def read_instructions(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
         """What the UNet reads of the encoder's tokens: centred, scaled and (with a text reader) read."""
