@@ -3,12 +3,13 @@
 # configs/compile-p-mo2g.yaml draws its states from (same episodes and seed), and its 2 off-path
 # rollouts per episode (a few random moves, then the expert from there).
 # The "strong" network is this config's; the paper's appendix size: planner.size=paper.
-# Train: film-pip train configs/dt-p-mo2g.yaml  (at most 30 min on 2 CPU cores)
+# Train: film-pip train configs/dt-p-mo2g.yaml  (24.5 min on 2 CPU cores, 2026-12-22; it writes runs/dt-p-mo2g/final,
+# which is the shipped builtin:dt-p-mo2g)
 # Evaluate: film-pip eval configs/dt-p-mo2g.yaml --episodes E.jsonl --output R.jsonl
 base: compile-p-mo2g.yaml
 planner:
   type: dt
-  checkpoint: runs/dt-p-mo2g/final
+  checkpoint: builtin:dt-p-mo2g
   size: strong
   # 8 steps of history, not 20: each step reads the grid encoder once per step of context, and 3000
   # steps at 20 would not fit the 30-minute budget on the 2 cores

@@ -205,8 +205,8 @@ def test_the_strong_size_tells_the_encoder_where_the_target_is(tmp_path):
     assert not torch.equal(a, b)
 
 
-SHIPPED = ["bc-mo1g", "bc-p-mo2g", "cql-mo1g", "cql-p-mo2g", "dt-mo1g", "iql-mo1g", "iql-p-mo2g", "td3bc-mo1g",
-           "td3bc-p-mo2g"]
+SHIPPED = ["bc-mo1g", "bc-p-mo2g", "cql-mo1g", "cql-p-mo2g", "dt-mo1g", "dt-p-mo2g", "iql-mo1g", "iql-p-mo2g",
+           "td3bc-mo1g", "td3bc-p-mo2g"]
 REPORTED_EPISODES = {"mo1g": "mo1g-canonical-n1000-seed100", "p-mo2g": "p-mo2g-canonical-n1000-seed200"}
 
 
