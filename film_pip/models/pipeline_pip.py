@@ -246,7 +246,7 @@ class PIPPipeline:
         return torch.cat([self._instructions[t] for t in distinct]).float()
 
     def read_instructions(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-        """What the UNet reads of the encoder's tokens: centred, scaled and (with a text reader) read."""
+        """What the UNet reads of the encoder's tokens: centred, whitened, scaled and (with a text reader) read."""
         if self.model_cfg.token_center:
             if self.token_mean is None:
                 raise ValueError("model.token_center: no token mean yet; call fit_token_mean(training instructions)")
@@ -366,6 +366,8 @@ class PIPPipeline:
         if self.token_whitening is not None:  # (D, D): too big for the JSON file
             w = self.token_whitening.half() if fp16 else self.token_whitening
             save_file({"token_whitening": w.contiguous()}, str(path / TOKEN_WHITENING))
+        else:  # a folder saved over must not keep another model's whitening
+            (path / TOKEN_WHITENING).unlink(missing_ok=True)
 
     @classmethod
     def from_pretrained(cls, path: str | Path, text_encoder: TextEncoder | None = None,
