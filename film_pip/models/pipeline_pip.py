@@ -228,9 +228,10 @@ class PIPPipeline:
     def fit_token_mean(self, instructions: list[str]) -> None:
         """``model.token_center``: the mean token over the distinct training instructions, and with
         ``model.token_whiten`` the whitening of the centred tokens."""
-        self.token_mean = self._distinct_tokens(instructions).mean(0)
+        tokens = self._distinct_tokens(instructions)
+        self.token_mean = tokens.mean(0)
         if self.model_cfg.token_whiten is not None:
-            self.fit_token_whitening(instructions)
+            self.token_whitening = whitening_matrix(tokens - self.token_mean, self.model_cfg.token_whiten)
 
     def fit_token_whitening(self, instructions: list[str]) -> None:
         """``model.token_whiten``: the whitening of the distinct training instructions' tokens, centred on
@@ -253,7 +254,8 @@ class PIPPipeline:
             tokens = (tokens - self.token_mean.to(tokens.device, tokens.dtype)) * mask.unsqueeze(-1)
         if self.model_cfg.token_whiten is not None:
             if self.token_whitening is None:
-                raise ValueError("model.token_whiten: no whitening yet; call fit_token_mean(training instructions)")
+                raise ValueError("model.token_whiten: no whitening yet; call fit_token_mean (or, around a kept "
+                                 "centring, fit_token_whitening) with the training instructions")
             tokens = tokens @ self.token_whitening.to(tokens.device, tokens.dtype)
         if self.instruction_reader is not None:
             # the reader's output is layer-normed to unit RMS, and at unit RMS the plans ignored it (the
@@ -389,7 +391,7 @@ class PIPPipeline:
         label_mean = info.pop("label_mean", None)
         info.pop("text_encoder")
         info.pop("format", None)
-        whitening = (load_file(str(path / TOKEN_WHITENING))["token_whitening"].float()
+        whitening = (load_file(str(path / TOKEN_WHITENING))["token_whitening"]
                      if (path / TOKEN_WHITENING).is_file() else None)
         pipe = cls(unet.eval(), scheduler, encoder, vocab, model_cfg, info, canvas_scale=scale,
                    token_mean=token_mean, label_mean=label_mean, token_whitening=whitening, **optional)
