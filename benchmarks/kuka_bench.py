@@ -121,23 +121,10 @@ def table3(args) -> None:
 
 
 def recompute(args) -> None:
-    """Each cell of the Table 3 files again from its shipped per-episode results, beside the stored figure."""
-    from adapters.kuka.world import summarize
+    """Each cell of the Table 3 files again from its shipped per-episode results (benchmarks/recompute.py)."""
+    from recompute import main as recompute_tables
 
-    worst = 0.0
-    for name in sorted(RESULTS.glob("table3-kuka*.json")):
-        for row, cells in json.loads(name.read_text())["cells"].items():
-            for cell, stored in cells.items():
-                tag = stored["command"].rsplit("--output ", 1)[1].removesuffix(".jsonl")
-                res = RESULTS / "runs" / f"{tag}.jsonl"
-                if not res.is_file():
-                    print(f"{name.name}: {row}, {cell}: no per-episode file {res.relative_to(ROOT)}")
-                    continue
-                again = summarize(res, res.with_suffix(".metrics.jsonl"))
-                worst = max(worst, abs(again["satisfied_pct"] - stored["satisfied_pct"]))
-                print(f"{name.name}: {row}, {cell}: {again['satisfied_pct']:.2f} % of {again['episodes']} episodes "
-                      f"(stored {stored['satisfied_pct']:.2f})")
-    print(f"largest difference to the stored figures: {worst:.4f} pp")
+    recompute_tables(["table3-kuka"])
 
 
 def timing(args) -> None:

@@ -15,6 +15,6 @@ world:
     voxel: 0.025
     max_range: 5.0
 planner:
-  type: film_fmm  # FILM's own Fast Marching on the 240 x 240 map, with FILM's random exploration goals
+  type: film_fmm  # the FILM-style Fast Marching (improved; film_exact is FILM's own) on the 240 x 240 map, with FILM's random exploration goals
   exploration: random
   random_goal_every: 25
