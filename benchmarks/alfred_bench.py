@@ -18,7 +18,7 @@ import re
 import time
 from pathlib import Path
 
-from adapters.alfred.data import AlfredDataError, iter_trajectories, trajectory_files
+from adapters.alfred.data import AlfredDataError, floor_plan_of, iter_trajectories, trajectory_files
 from adapters.alfred.episodes import EpisodeError, build_episodes, episode_line
 from adapters.alfred.world import AlfredNavWorld
 from compile_bench import RESULTS, invocation, machine
@@ -39,17 +39,27 @@ ROWS = {
     "PIP - g": ("configs/alfred-nav-pip.yaml", ["planner.checkpoint=runs/alfred-nav-no-g/final"]),
     "PIP, instruction frame": ("configs/alfred-nav-pip-instruction.yaml", []),
     "PIP, without the hedge": ("configs/alfred-nav-pip.yaml", ["world.arrival.hedge_reach_m=null"]),
+    # belief search against the frontier fallback (adapters/film/search.py, adapters/film/room_prior.py)
+    "PIP, frontier search": ("configs/alfred-nav-pip.yaml", ["world.search.strategy=frontier"]),
+    "PIP, room prior": ("configs/alfred-nav-pip.yaml", ["world.search.room_prior=builtin:alfred-train"]),
     "expert": ("configs/alfred-nav-fmm.yaml", ["planner.type=expert"]),
 }
 
 
 def episode_file(split: str, trajectories: int, seed: int) -> Path:
+    """The seeded sample of ``split``'s trajectories as an episode file (written once). ``holdout``: the
+    train split's trajectories on the floor plans that configs/alfred-nav-pip.yaml keeps out of training
+    (and the room prior keeps out of its table), for choosing settings without the valid splits."""
     path = EPISODES / f"alfred-{split}-t{trajectories or 'all'}-seed{seed}.jsonl"
     if not path.is_file():
-        files = trajectory_files(split)
+        source = "train" if split == "holdout" else split
+        files = trajectory_files(source)
+        if split == "holdout":
+            held = set(load_config(ROOT / "configs" / "alfred-nav-pip.yaml").world.holdout_floor_plans)
+            files = [f for f in files if floor_plan_of(f) in held]
         if trajectories:
             files = sorted(random.Random(seed).sample(files, min(trajectories, len(files))))
-        lines = [episode_line(e) for t in iter_trajectories(split, files=files) if not isinstance(t, AlfredDataError)
+        lines = [episode_line(e) for t in iter_trajectories(source, files=files) if not isinstance(t, AlfredDataError)
                  for e in build_episodes(t) if not isinstance(e, EpisodeError)]
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text("".join(line + "\n" for line in lines))
@@ -164,7 +174,8 @@ def main() -> None:
     s = sub.add_parser("table1")
     s.add_argument("--trajectories", type=int, default=60, help="trajectories sampled per split (0 = all)")
     s.add_argument("--seed", type=int, default=300)
-    s.add_argument("--splits", nargs="*", default=["valid_seen", "valid_unseen"])
+    s.add_argument("--splits", nargs="*", default=["valid_seen", "valid_unseen"],
+                   help="valid_seen, valid_unseen, or holdout (train-split floor plans kept out of training)")
     s.add_argument("--observability", nargs="*", default=["partial", "full"])
     s.add_argument("--rows", nargs="*", default=None)
     s.add_argument("--fresh", action="store_true", help="discard a row's earlier results instead of resuming")

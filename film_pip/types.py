@@ -35,6 +35,8 @@ class PlanRequest:
     # the heading the agent had when the instruction was given: its "left" and "right" mean that frame
     instruction_heading: int | None = None
     goal_hints: dict[str, Any] = field(default_factory=dict)
+    # a goal channel given to the planner, (H, W) in [0, 1]: PIP keeps it and inpaints the path around it
+    known_goal: np.ndarray | None = None
     previous: "Plan | None" = None
     # Ground truth that only the oracle backend may read (true passable map, target cell).
     privileged: dict[str, Any] = field(default_factory=dict)

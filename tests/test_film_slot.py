@@ -291,3 +291,29 @@ def test_last_legs_are_bounded_by_the_arrival_config():
         inp = inputs((122, 122), 0.0, goal_cell=(122, 172))  # 2.5 m ahead, beyond the 1.25 m reach
         inp["sem_map_pred"] = inp["goal"][None].copy()
         assert planner.plan(inp) == first
+
+
+def test_frontier_strategy_leaves_the_backend_out_until_the_goal_is_seen():
+    """``search.strategy: frontier``: while the goal object is unseen the backend is never asked; the agent
+    looks where a turn shows unknown space and walks to a frontier. The first step with the goal in sight
+    asks it. ``belief`` asks it at once."""
+    from film_pip.planners.fmm import FMMPlanner
+
+    class Counting(FMMPlanner):
+        calls = 0
+
+        def plan(self, request):
+            Counting.calls += 1
+            return super().plan(request)
+
+    for strategy, asked_while_unseen in (("frontier", False), ("belief", True)):
+        Counting.calls = 0
+        planner, inp = _sink_slot(SearchConfig(strategy=strategy), Counting())
+        inp["exp_pred"][:, 170:] = 0.0  # unknown beyond +column, 2.4 m ahead: only a walk reveals it
+        actions = [planner.plan(inp) for _ in range(6)]
+        assert (Counting.calls > 0) == asked_while_unseen, strategy
+        assert MOVE_AHEAD in actions and STOP not in actions, strategy
+    seen = dict(inp, goal=np.zeros((240, 240), np.float32), found_goal=1)
+    seen["goal"][122, 160] = 1.0
+    planner.plan(seen)
+    assert Counting.calls > 0

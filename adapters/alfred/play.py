@@ -56,12 +56,14 @@ def play_episode(task: AlfredNavTask, planner, search: SearchConfig, arrival: Ar
     from adapters.film.planner import FILMPlanner
 
     episode = task.episode
+    seen = FirstSeen(task)
     if isinstance(planner, ExpertPlanner):
         for action in episode.expert_actions[: episode.max_steps - 1]:
-            task.step(action)
+            seen.step(action)
         if not task.done:
-            task.step("Stop")
-        return task, {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
+            seen.step("Stop")
+        return task, {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0,
+                      "first_seen_step": seen.step_index}
     slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, search, arrival)
     categories = task.scene.object_types()
     slot.reset(episode_info(episode, categories))
@@ -70,8 +72,22 @@ def play_episode(task: AlfredNavTask, planner, search: SearchConfig, arrival: Ar
         action = slot.plan(inputs)
         if record is not None:
             record.append((inputs, int(action)))
-        task.step(ACTION_NAMES[int(action)])
-    return task, dict(slot.stats)
+        seen.step(ACTION_NAMES[int(action)])
+    return task, {**slot.stats, "first_seen_step": seen.step_index}
+
+
+class FirstSeen:
+    """Steps ``task`` and notes the step after which the target's type was first on the agent's map:
+    0 when it is in view at the start, None while it has never been."""
+
+    def __init__(self, task: AlfredNavTask):
+        self.task = task
+        self.step_index: int | None = 0 if task.target_found() else None
+
+    def step(self, action: str) -> None:
+        self.task.step(action)
+        if self.step_index is None and self.task.target_found():
+            self.step_index = self.task.steps
 
 
 def result_lines(play, ep: AlfredEpisode) -> tuple[dict, dict]:

@@ -35,4 +35,19 @@ def summarize(results: Path, metrics: Path) -> dict:
         "psi_repairs": int(sum(m.get("repairs", 0) for m in side.values())),
         "steps_mean": steps / n, "replans_mean": mean("replans"), "denoiser_calls_mean": mean("denoiser_calls"),
         "planning_ms_per_step": 1000.0 * sum(m.get("planning_seconds", 0.0) for m in side.values()) / max(steps, 1),
+        **by_first_sight(res, side),
     }
+
+
+def by_first_sight(res: dict, side: dict) -> dict:
+    """SR split by whether the target was on the agent's map at the start (``first_seen_step`` 0), and
+    how many episodes never saw it; over the episodes whose metrics line records it (older files do not)."""
+    known = [rid for rid in res if "first_seen_step" in side.get(rid, {})]
+    if not known:
+        return {}
+    unseen = [rid for rid in known if side[rid]["first_seen_step"] != 0]
+    seen = [rid for rid in known if side[rid]["first_seen_step"] == 0]
+    sr = lambda ids: 100.0 * sum(res[i]["success"] for i in ids) / len(ids) if ids else None  # noqa: E731
+    return {"episodes_unseen_at_start": len(unseen), "sr_unseen_at_start": sr(unseen),
+            "sr_seen_at_start": sr(seen),
+            "never_seen": sum(side[rid]["first_seen_step"] is None for rid in known)}

@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 from scipy import ndimage
@@ -72,3 +73,8 @@ def face_heading(heading: float, target: float) -> int:
     if k == 0:
         return STOP
     return ROTATE_RIGHT if k == 3 else ROTATE_LEFT  # RotateLeft raises o
+
+
+def humanize(category: str) -> str:
+    """FILM / THOR category names as words for the text encoder: 'AlarmClock' -> 'alarm clock'."""
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", " ", category).lower()

@@ -23,7 +23,6 @@ The backend is any registered planner:
 
 from __future__ import annotations
 
-import re
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -31,23 +30,18 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from adapters.film.conventions import (MOVE_AHEAD, ROTATE_LEFT, STOP, face_heading, face_then_stop, pose_to_cell,
-                                       turn_or_go)
+from adapters.film.conventions import (MOVE_AHEAD, ROTATE_LEFT, STOP, face_heading, face_then_stop, humanize,
+                                       pose_to_cell, turn_or_go)
 from adapters.film.film_exact import FILMExact
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.geometry import FILM_CELLS
 from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
-from adapters.film.search import SearchConfig, best_look, frontier_leg
+from adapters.film.search import SearchConfig, best_look, frontier_leg, load_prior
 from film_pip.grid import in_grid
 from film_pip.planners.base import Planner, build_planner
 from film_pip.types import Plan, PlanRequest
 from mapping.canvas import CanvasLayers, label_canvas, pool_max
 
-
-
-def humanize(category: str) -> str:
-    """FILM / THOR category names as words for the text encoder: 'AlarmClock' -> 'alarm clock'."""
-    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", " ", category).lower()
 
 
 def instruction_of(episode_info: dict) -> str:
@@ -221,6 +215,12 @@ class FILMPlanner:
         while route.cells and route.cells[0] == canvas_cell:
             route.cells.pop(0)
         found = bool(inputs.get("found_goal"))
+        if not found and self.search.strategy == "frontier":
+            self.searching.found_before = False
+            if route.cells and request.passable[route.cells[0]]:
+                return self._towards(route.cells[0], cell, heading)
+            route.walk([], canvas_cell)
+            return self._search(request, cell, heading, ask_backend=False)
         stale = (not route.cells and route.plan is None) or (found and not self.searching.found_before) or (
             bool(route.cells) and not request.passable[route.cells[0]])
         if not route.cells and route.end is not None and route.end != canvas_cell:
@@ -235,6 +235,9 @@ class FILMPlanner:
         return self._arrive(request, inputs, cell, heading)
 
     def _replan(self, request: PlanRequest) -> None:
+        if self.search.room_prior is not None and not self.searching.found_before and request.known_goal is None:
+            request.known_goal = load_prior(self.search.room_prior).goal_channel(
+                request, self.episode.goal_type, self.search.prior_sigma)
         plan = self.backend.plan(request)
         self.route.follow(plan)
         self.stats["replans"] += 1
@@ -263,6 +266,11 @@ class FILMPlanner:
                     return self._towards(self.route.cells[0], cell, heading)
             top = max(instances, key=lambda inst: inst.weight).mask
             return face_then_stop(goal & np.kron(top, np.ones((FILM_CELLS, FILM_CELLS), bool)), cell, heading)
+        return self._search(request, cell, heading, ask_backend=True)
+
+    def _search(self, request: PlanRequest, cell: tuple[int, int], heading: float, ask_backend: bool) -> int:
+        """The goal object is unseen: look around, ask the backend for a new plan (``ask_backend``, up to
+        ``max_look_arounds`` times), then walk to the nearest frontier; stop when none is left."""
         searching = self.searching
         if searching.look_turns < 3:
             turn = self._look_turn(request, heading)
@@ -270,12 +278,12 @@ class FILMPlanner:
                 searching.look_turns += 1
                 return turn
         searching.look_turns = 0
-        if searching.look_arounds < self.search.max_look_arounds:
+        if ask_backend and searching.look_arounds < self.search.max_look_arounds:
             searching.look_arounds += 1
             action = self._replan_and_go(request, cell, heading)
             if action is not None:
                 return action
-        elif not self.search.until_found:
+        elif ask_backend and not self.search.until_found:
             return STOP
         if request.observed is not None:
             leg = frontier_leg(request.passable, request.observed, request.agent)

@@ -5,15 +5,24 @@ around, but only towards headings whose view would still show unknown space (a q
 step, and FILM's camera already saw what lies ahead), asks for a new plan from the map it revealed,
 and, when that plan stays put, walks to the nearest frontier (a known free cell beside unknown
 space) and looks again, until the object is seen or no frontier is left.
+
+``SearchConfig.strategy`` chooses who leads while the object is unseen: ``belief`` (the backend's plan,
+which for PIP goes where its goal channel believes the object to be) or ``frontier`` (the backend is not
+asked until the object is seen; the agent looks around and walks from frontier to frontier), the
+fallback that belief search is measured against on the same episodes.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydantic import Field
+from functools import lru_cache
+from typing import Literal
+
+from pydantic import Field, field_validator
 from scipy import ndimage
 
 from adapters.film.arrival import HEADINGS, quarter_turns, walk_to_nearest
+from adapters.film.room_prior import RoomPrior
 from film_pip.config import StrictModel
 from film_pip.grid import Cell, line_cells
 
@@ -21,6 +30,15 @@ from film_pip.grid import Cell, line_cells
 class SearchConfig(StrictModel):
     """The FILM slot's search for a goal object not yet on the map (grid backends: pip, fmm, oracle)."""
 
+    strategy: Literal["belief", "frontier"] = Field(
+        "belief", description="while the goal object is unseen: follow the backend's plan (belief: PIP's goal "
+                              "channel paints where the object is likely to be) or walk to frontiers without "
+                              "asking the backend (frontier)")
+    room_prior: str | None = Field(
+        None, description="belief search: a room prior (builtin:alfred-train, or a JSON file of "
+                          "adapters/alfred/priors.py) whose likeliest unseen cell PIP's goal channel is given while "
+                          "the object is unseen; PIP inpaints the path to it (adapters/film/room_prior.py)")
+    prior_sigma: float = Field(2.0, gt=0, description="width in cells of the blob the room prior paints")
     look_min_gain: int = Field(
         6, ge=0, description="a look-around turns only towards a heading whose view would show at least this "
                              "many unknown 25 cm cells (0: three quarter turns every time)")
@@ -28,6 +46,20 @@ class SearchConfig(StrictModel):
     until_found: bool = Field(
         True, description="after max_look_arounds, keep walking to frontiers until the object is seen or none is "
                           "left (false: stop there)")
+
+
+    @field_validator("room_prior")
+    @classmethod
+    def _prior_readable(cls, spec: str | None) -> str | None:
+        if spec is not None:
+            load_prior(spec)
+        return spec
+
+
+@lru_cache(maxsize=8)
+def load_prior(spec: str) -> RoomPrior:
+    """A room prior, read once per process (every episode builds its own slot)."""
+    return RoomPrior.load(spec)
 
 
 LINE_SAMPLES = 12  # points along each line of sight tested against known obstacles

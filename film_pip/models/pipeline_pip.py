@@ -295,15 +295,17 @@ class PIPPipeline:
     @torch.no_grad()
     def __call__(self, label_ids: torch.Tensor, instructions: list[str], num_inference_steps: int = 5,
                  generator: torch.Generator | None = None, init: torch.Tensor | None = None,
-                 strength: float = 1.0, scheduler: str = "ddim",
-                 guidance_scale: float = 1.0) -> tuple[torch.Tensor, int]:
+                 strength: float = 1.0, scheduler: str = "ddim", guidance_scale: float = 1.0,
+                 known: torch.Tensor | None = None, known_mask: torch.Tensor | None = None) -> tuple[torch.Tensor, int]:
         """Paints plans for a batch. Returns ((B, P, H, W) plans in [-1, 1], denoiser calls).
 
         ``init`` (B, P, H, W) warm-starts from earlier plans: they are noised to ``strength``
         of the way to pure noise and denoised from there, so fewer steps run. ``guidance_scale`` above
         1 is classifier-free guidance: each step also denoises with the empty instruction (in the same
         batch) and moves the prediction that much further from it (for checkpoints trained with
-        ``train.instruction_dropout``).
+        ``train.instruction_dropout``). ``known`` (B, P, H, W) in [-1, 1], where ``known_mask`` (broadcast
+        to it) is set, is inpainted around: before each step those entries are replaced by ``known``
+        noised to that step's level, and the plan returns them as given.
         """
         sched = self.scheduler if scheduler == "ddim" else SCHEDULERS[scheduler].from_config(self.scheduler.config)
         device = self.device
@@ -320,6 +322,9 @@ class PIPPipeline:
             t = torch.tensor(self.regression_timestep, device=device)
             x = torch.zeros((b, self.plan_channels, h, w), device=device, dtype=dtype)
             out = self.unet(self.denoise_step_input(spatial, x), t, **cond).sample
+            if known is not None:
+                out = torch.where(torch.ones_like(known, dtype=torch.bool) if known_mask is None
+                                  else known_mask.to(device), known.to(device, dtype), out)
             return out.clamp(-1, 1).float(), 1
         sched.set_timesteps(num_inference_steps, device=device)
         timesteps = sched.timesteps
@@ -335,7 +340,12 @@ class PIPPipeline:
             x = noise * sched.init_noise_sigma
         # as diffusers pipelines do: pass a generator only to solvers whose step() takes one
         extra = {"generator": generator} if "generator" in inspect.signature(sched.step).parameters else {}
+        if known is not None:
+            known_mask = torch.ones_like(known, dtype=torch.bool) if known_mask is None else known_mask.to(device)
+            known = known.to(device, dtype)
         for t in timesteps:
+            if known is not None:
+                x = torch.where(known_mask, sched.add_noise(known, noise, t.reshape(1).repeat(b)), x)
             xin = sched.scale_model_input(x, t)
             inp = self.denoise_step_input(spatial, torch.cat([xin, xin]) if guided else xin)
             out = self.unet(inp, t, **cond).sample
@@ -343,6 +353,8 @@ class PIPPipeline:
                 conditional, unconditional = out.chunk(2)
                 out = unconditional + guidance_scale * (conditional - unconditional)
             x = sched.step(out, t, x, **extra).prev_sample
+        if known is not None:
+            x = torch.where(known_mask, known, x)
         return x.clamp(-1, 1).float(), len(timesteps)
 
     # -- persistence -------------------------------------------------------------------------

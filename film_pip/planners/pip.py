@@ -78,12 +78,32 @@ class PIPPlanner(Planner):
         if warm:
             init = torch.stack([torch.rot90(torch.as_tensor(r.previous.raw), k, (1, 2))  # type: ignore[union-attr]
                                 for r, k in zip(requests, turns)])
+        known, known_mask = self._known_goals(requests, turns, ids.shape[-2:])
         plans, calls = pipe(ids, [r.instruction for r in requests], self.config.num_inference_steps,
                             generator=self.generator, init=init,
                             strength=self.config.warm_strength if warm else 1.0,
-                            scheduler=self.config.scheduler, guidance_scale=self.config.guidance_scale)
+                            scheduler=self.config.scheduler, guidance_scale=self.config.guidance_scale,
+                            known=known, known_mask=known_mask)
         raw = plans.cpu().numpy()
         return np.stack([np.rot90(p, -k, (1, 2)) for p, k in zip(raw, turns)]), calls
+
+    def _known_goals(self, requests: list[PlanRequest], turns: list[int],
+                     shape: torch.Size) -> tuple[torch.Tensor | None, torch.Tensor | None]:
+        """The goal channels that requests give (``PlanRequest.known_goal``), as the pipeline's ``known``
+        and ``known_mask``, in the frame the model paints in; (None, None) when none gives one."""
+        if all(r.known_goal is None for r in requests):
+            return None, None
+        if not self.pipeline.model_cfg.goal_channel:
+            raise ValueError("a request gives a goal channel (known_goal), but this checkpoint paints none "
+                             "(model.goal_channel: false)")
+        b, p = len(requests), self.pipeline.plan_channels
+        known = torch.zeros((b, p) + tuple(shape))
+        mask = torch.zeros((b, p, 1, 1), dtype=torch.bool)
+        for i, (r, k) in enumerate(zip(requests, turns)):
+            if r.known_goal is not None:
+                known[i, 1] = torch.rot90(torch.as_tensor(np.asarray(r.known_goal, np.float32)), k, (0, 1)) * 2.0 - 1.0
+                mask[i, 1] = True
+        return known, mask
 
     def plan_batch(self, requests: list[PlanRequest]) -> list[Plan]:
         if not requests:
