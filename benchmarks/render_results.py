@@ -136,6 +136,31 @@ ALFRED_LABELS = {"FMM (FILM's exploration)": "FILM-style FMM (improved; `--rows 
                  "FILM (FMM, exact)": "FILM (FMM, exact; its failures: `benchmarks/alfred_failures.py`, NOTES)"}
 
 
+# where each Table 1 row's settings were chosen (benchmarks/NOTES.md has the runs)
+ALFRED_CHOSEN = {
+    "FILM (FMM, exact)": "nothing: FILM's own planner and constants, matched on FILM's 40 recorded scenarios",
+    "FMM (FILM's exploration)": "its three departures from FILM were fixed on an early 45-episode sample, before "
+                                "the seeded samples; nothing since",
+    "FMM + frontier": "nothing: FMM with the nearest frontier at least 1 m away",
+    "PIP": "checkpoint (750 steps) on the holdout floor plans' learning curve; search on valid_seen t20; last "
+           "legs and the arrival hedge on 400 holdout episodes",
+    "PIP - g": "nothing: PIP's config without the goal channel, a quarter of its steps",
+    "PIP, instruction frame": "checkpoint steps on the holdout floor plans' learning curve; the slot as PIP",
+    "PIP, without the hedge": "PIP before the hedge (the hedge was chosen on the holdout)",
+    "PIP, frontier search": "nothing: PIP with the slot's frontier search while the object is unseen",
+    "PIP, room prior": "the prior's table from train-split floor plans other than the holdout ones; kept or not on "
+                       "the holdout t20 sample (177 episodes)",
+    "expert": "nothing",
+}
+
+
+def _search_cells(r: dict) -> str:
+    """'SR unseen at start (episodes) | moves into known obstacles', where a row's files record them."""
+    unseen = (f"{_fmt(r['sr_unseen_at_start'], 1)} ({r['episodes_unseen_at_start']})"
+              if r.get("sr_unseen_at_start") is not None else "")
+    return f"{unseen} | {r.get('collisions_known', '')}"
+
+
 def alfred_table() -> list[str]:
     out = []
     order = ["FILM (FMM, exact)", "FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP - g", "expert"]
@@ -155,15 +180,20 @@ def alfred_table() -> list[str]:
                 "over walls, furniture and objects; see the view check further down). The shipped checkpoints' "
                 "training canvases used the flat ray test (`world.train_visibility: ray`).", "",
                 "The rows ran two at a time on the 2 cores, so their planning ms / step are only indicative; the "
-                "timing table below compares the backends fairly.", ""]
+                "timing table below compares the backends fairly. The columns 'target unseen at start' and 'moves "
+                "into known obstacles' are filled for files that record them (runs since issue 32's belief "
+                "search; `benchmarks/target_in_view.py` computes both for the older files).", "",
+                "Where each row's settings were chosen (valid_unseen chose nothing):", ""]
+        out += [f"- {ALFRED_LABELS.get(k, k)}: {v}" for k, v in ALFRED_CHOSEN.items()] + [""]
         for setting, rows in t1["settings"].items():
             rows = dict(sorted(rows.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
             out += [f"**{setting}**", "", "| row | episodes | SR | PLW-SR | task SR | GC | PLW-GC | collisions | "
-                    "psi repairs | planning ms / step |", "|---|---|---|---|---|---|---|---|---|---|"]
+                    "SR, target unseen at start (episodes) | moves into known obstacles | "
+                    "psi repairs | planning ms / step |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
             for name, r in rows.items():
                 out.append(f"| {ALFRED_LABELS.get(name, name)} | {r['episodes']} | {_fmt(r['sr'], 1)} | {_fmt(r['plw_sr'], 1)} | "
                            f"{_fmt(r['task_sr'], 1)} | {_fmt(r['gc'], 1)} | {_fmt(r['plw_gc'], 1)} | {r['collisions']} | "
-                           f"{r['psi_repairs']} | {_fmt(r['planning_ms_per_step'], 2)} |")
+                           f"{_search_cells(r)} | {r['psi_repairs']} | {_fmt(r['planning_ms_per_step'], 2)} |")
             out += commands(rows) + [""]
     tm = _load("alfred-timing")
     if tm:

@@ -3,10 +3,11 @@
     python benchmarks/target_in_view.py --split valid_unseen --trajectories 60 --rows pip fmm
 
 Replays each episode's expert actions under ``world.visibility`` (camera by default) and records
-whether the target's type is seen at some pose. ALFRED's expert acts on its target right after the
+whether the target's type is seen at some pose, and whether it is in view at the start (the same for
+every planner: the split of belief search's episodes). ALFRED's expert acts on its target right after the
 subgoal, so in THOR it was in view: episodes where it is not are ones no search can find the target
 in. With ``--rows`` (tags of ``alfred_bench.py table1`` result files, e.g. ``pip`` for
-``alfred-<split>-t<N>-partial-pip.jsonl``), each row's SR is split by that, and its failures are
+``alfred-<split>-t<N>-partial-pip.jsonl``), each row's SR is split by both, and its failures are
 counted by whether the agent ever saw the target and whether it stopped. Figures go to
 ``benchmarks/results/target-in-view.json``.
 """
@@ -28,6 +29,17 @@ from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def replay(task, actions: list[str]):
+    """Plays a result line's actions on ``task``, yielding after each; FILM's look-around, recorded as
+    LookDown, LookUp, RotateLeft, is played as the one action it was."""
+    i = 0
+    while i < len(actions) and not task.done:
+        look = actions[i] == "LookDown"
+        task.step("LookDownUpLeft" if look else actions[i])
+        i += 3 if look else 1
+        yield
+
+
 def sees_target(world: AlfredNavWorld, episode, actions: list[str]) -> bool:
     """Whether the target's type is seen at some pose while ``actions`` are played from the start."""
     task = world.make_task(episode)
@@ -46,15 +58,20 @@ def expert_sees_target(world: AlfredNavWorld, episodes: list) -> dict[str, bool]
 
 
 def failures(world: AlfredNavWorld, episodes: dict, results: list[dict]) -> dict[str, int]:
-    """A row's failed episodes, replayed: did the agent ever see the target, and did it stop or run
-    out of steps."""
+    """A row's episodes, replayed: for the failed ones, did the agent ever see the target, and did it
+    stop or run out of steps; over all, its moves into cells its map already showed blocked."""
     kinds = Counter()
     for r in results:
-        if r["success"] or r["id"] not in episodes:
+        if r["id"] not in episodes:
             continue
-        found = sees_target(world, episodes[r["id"]], r["actions"])
-        stopped = bool(r["actions"]) and r["actions"][-1] == "Stop"
-        kinds[f"{'seen' if found else 'never seen'}, {'stopped' if stopped else 'out of steps'}"] += 1
+        task = world.make_task(episodes[r["id"]])
+        found = task.target_found()
+        for _ in replay(task, r["actions"]):
+            found = found or task.target_found()
+        kinds["moves into known obstacles"] += task.known_collisions
+        if not r["success"]:
+            stopped = bool(r["actions"]) and r["actions"][-1] == "Stop"
+            kinds[f"{'seen' if found else 'never seen'}, {'stopped' if stopped else 'out of steps'}"] += 1
     return dict(kinds)
 
 
@@ -70,8 +87,10 @@ def main() -> None:
     episodes = [e for e in read_episodes(path) if not isinstance(e, EpisodeError)]
     world = AlfredNavWorld(AlfredNavWorldConfig(visibility=args.visibility))
     seen = expert_sees_target(world, episodes)
+    at_start = {ep.id: world.make_task(ep).target_found() for ep in episodes}  # the same for every planner
     missed = Counter(e.target.type for e in episodes if not seen[e.id])
     out = {"episodes": len(episodes), "in_view": round(sum(seen.values()) / len(seen), 3),
+           "in_view_at_start": round(sum(at_start.values()) / len(at_start), 3),
            "never_in_view_by_type": dict(missed.most_common()), "rows": {}}
     for tag in args.rows:
         results = RESULTS / "runs" / f"alfred-{args.split}-t{args.trajectories}-partial-{tag}.jsonl"
@@ -82,6 +101,8 @@ def main() -> None:
         won = {r["id"]: r["success"] for r in lines}
         parts = {name: [won[i] for i in won if seen.get(i) is want] for name, want in (("in_view", True),
                                                                                       ("never_in_view", False))}
+        parts.update({name: [won[i] for i in won if at_start.get(i) is want]
+                      for name, want in (("seen_at_start", True), ("unseen_at_start", False))})
         out["rows"][tag] = {name: {"episodes": len(v), "sr": round(100.0 * sum(v) / max(len(v), 1), 1)}
                             for name, v in parts.items()}
         out["rows"][tag]["failures"] = failures(world, {e.id: e for e in episodes}, lines)

@@ -54,3 +54,19 @@ def test_summary_splits_sr_by_whether_the_target_was_in_view_at_the_start(tmp_pa
     assert s["sr_seen_at_start"] == 100.0 and s["never_seen"] == 1
     metrics.write_text("".join(json.dumps({"id": i, "expert_steps": 10}) + "\n" for i, _, _ in rows))
     assert "sr_unseen_at_start" not in summarize(results, metrics)  # older files: no split
+
+
+def test_a_move_into_a_cell_the_map_showed_blocked_counts_as_a_known_collision():
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+
+    for observability in ("full", "partial"):
+        world = AlfredNavWorld(AlfredNavWorldConfig(observability=observability))
+        task = world.make_task(_episodes(limit=1)[0])
+        for _ in range(60):  # straight ahead until a wall stops the agent
+            if observability == "partial":
+                task.observed[:] = False  # the map has not seen what is ahead
+            task.step("MoveAhead")
+            if task.collisions:
+                break
+        assert task.collisions == 1
+        assert task.known_collisions == (1 if observability == "full" else 0)

@@ -99,4 +99,5 @@ def result_lines(play, ep: AlfredEpisode) -> tuple[dict, dict]:
     result = {"id": ep.id, "success": task.success, "actions": task.actions,
               "poses": [p.as_dict() for p in task.poses], "steps": task.steps, "collisions": task.collisions}
     return result, {"id": ep.id, "expert_steps": len(ep.expert_actions) + 1,
-                    "final_distance_m": round(task.distance_to_target(), 3), **stats}
+                    "final_distance_m": round(task.distance_to_target(), 3),
+                    "collisions_known": task.known_collisions, **stats}

@@ -30,6 +30,7 @@ class AlfredNavTask:
         self.poses: list[Pose] = [self.pose]
         self.actions: list[str] = []
         self.collisions = 0
+        self.known_collisions = 0
         self.stopped = False
         self.target_cell = scene.frame.cell_of(episode.target.position.x, episode.target.position.z)
         size = scene.size
@@ -87,6 +88,9 @@ class AlfredNavTask:
                 self.pose = ahead
             else:
                 self.collisions += 1
+                cell = self.scene.frame.cell(ahead.ix, ahead.iz)
+                # a move into a cell the agent's map already showed blocked: what psi must never command
+                self.known_collisions += int(self.scene.frame.inside(cell) and bool(self.observed[cell]))
         elif action in ("RotateLeft", "RotateRight"):
             self.pose = self.pose.turned(action)
         elif action == "LookDownUpLeft":
