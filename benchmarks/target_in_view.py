@@ -40,16 +40,18 @@ def replay(task, actions: list[str]):
         yield
 
 
-def sees_target(world: AlfredNavWorld, episode, actions: list[str]) -> bool:
-    """Whether the target's type is seen at some pose while ``actions`` are played from the start."""
+def replayed(world: AlfredNavWorld, episode, actions: list[str]) -> tuple:
+    """(the task after ``actions`` were played from the start, whether the target's type was seen at some pose)."""
     task = world.make_task(episode)
     found = task.target_found()
-    for action in actions:
-        if task.done:
-            break
-        task.step(action)
+    for _ in replay(task, actions):
         found = found or task.target_found()
-    return found
+    return task, found
+
+
+def sees_target(world: AlfredNavWorld, episode, actions: list[str]) -> bool:
+    """Whether the target's type is seen at some pose while ``actions`` are played from the start."""
+    return replayed(world, episode, actions)[1]
 
 
 def expert_sees_target(world: AlfredNavWorld, episodes: list) -> dict[str, bool]:
@@ -64,10 +66,7 @@ def failures(world: AlfredNavWorld, episodes: dict, results: list[dict]) -> dict
     for r in results:
         if r["id"] not in episodes:
             continue
-        task = world.make_task(episodes[r["id"]])
-        found = task.target_found()
-        for _ in replay(task, r["actions"]):
-            found = found or task.target_found()
+        task, found = replayed(world, episodes[r["id"]], r["actions"])
         kinds["moves into known obstacles"] += task.known_collisions
         if not r["success"]:
             stopped = bool(r["actions"]) and r["actions"][-1] == "Stop"

@@ -318,13 +318,15 @@ class PIPPipeline:
             instructions, canvas = list(instructions) + [UNCONDITIONAL] * b, torch.cat([canvas, canvas])
         tokens, mask = self.encode_instructions(instructions)
         spatial, cond = self.condition(canvas, tokens.to(device, dtype), mask.to(device))
+        if known is not None:
+            known_mask = torch.ones_like(known, dtype=torch.bool) if known_mask is None else known_mask
+            known, known_mask = known.to(device, dtype), known_mask.to(device)
         if self.model_cfg.objective == "regression":  # BC: one pass, no noise, nothing to warm-start
             t = torch.tensor(self.regression_timestep, device=device)
             x = torch.zeros((b, self.plan_channels, h, w), device=device, dtype=dtype)
             out = self.unet(self.denoise_step_input(spatial, x), t, **cond).sample
             if known is not None:
-                out = torch.where(torch.ones_like(known, dtype=torch.bool) if known_mask is None
-                                  else known_mask.to(device), known.to(device, dtype), out)
+                out = torch.where(known_mask, known, out)
             return out.clamp(-1, 1).float(), 1
         sched.set_timesteps(num_inference_steps, device=device)
         timesteps = sched.timesteps
@@ -340,9 +342,6 @@ class PIPPipeline:
             x = noise * sched.init_noise_sigma
         # as diffusers pipelines do: pass a generator only to solvers whose step() takes one
         extra = {"generator": generator} if "generator" in inspect.signature(sched.step).parameters else {}
-        if known is not None:
-            known_mask = torch.ones_like(known, dtype=torch.bool) if known_mask is None else known_mask.to(device)
-            known = known.to(device, dtype)
         for t in timesteps:
             if known is not None:
                 x = torch.where(known_mask, sched.add_noise(known, noise, t.reshape(1).repeat(b)), x)
