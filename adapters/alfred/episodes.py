@@ -56,6 +56,8 @@ class AlfredEpisode(BaseModel):
     instruction: str
     instruction_within_limits = field_validator("instruction")(check_instruction)
     task_desc: str = ""
+    next_instruction: str = ""
+    next_within_limits = field_validator("next_instruction")(check_instruction)
     target: TargetSpec
     expert_actions: list[Literal["MoveAhead", "RotateLeft", "RotateRight"]]
     max_steps: int = Field(MAX_STEPS, ge=1)
@@ -118,6 +120,7 @@ def build_episodes(traj: Trajectory) -> Iterator[AlfredEpisode | EpisodeError]:
                 format=FORMAT, id=f"{traj.key}/{n}/{i}", split=traj.split, floor_plan=traj.floor_plan,
                 ann=n, subgoal=i, start=PoseSpec(**start.as_dict()),
                 instruction=ann.high_descs[i].strip(), task_desc=ann.task_desc.strip(),
+                next_instruction=ann.high_descs[i + 1].strip() if i + 1 < len(ann.high_descs) else "",
                 target=TargetSpec(type=target.type, object_id=target.raw,
                                   position=Position(x=target.x, y=target.y, z=target.z)),
                 expert_actions=moves, max_steps=MAX_STEPS,

@@ -43,14 +43,18 @@ def first_episodes(n: int, alfred_root: str | None = None, split: str = "valid_u
     return out[:n]
 
 
-def episode_info(episode: AlfredEpisode, categories: list[str]) -> dict:
-    """What FILM's agent knows at a subgoal's start, as the slot's ``reset`` receives it."""
-    return {"instruction": episode.instruction, "task_desc": episode.task_desc,
+def episode_info(episode: AlfredEpisode, categories: list[str], next_step: bool = False) -> dict:
+    """What FILM's agent knows at a subgoal's start, as the slot's ``reset`` receives it; ``next_step``
+    adds the description of the step after the walk (``world.next_step_instruction``)."""
+    info = {"instruction": episode.instruction, "task_desc": episode.task_desc,
             "categories": categories, "goal_type": episode.target.type}
+    if next_step:
+        info["next_instruction"] = episode.next_instruction
+    return info
 
 
 def play_episode(task: AlfredNavTask, planner, search: SearchConfig, arrival: ArrivalConfig,
-                 record: list | None = None) -> tuple[AlfredNavTask, dict]:
+                 record: list | None = None, next_step: bool = False) -> tuple[AlfredNavTask, dict]:
     """Play ``task`` to its end; ``record`` (a list) receives each step's (planner_inputs, action id).
     ``planner.type=expert`` replays the episode's expert actions and then stops (the upper bound)."""
     from adapters.film.planner import FILMPlanner
@@ -66,7 +70,7 @@ def play_episode(task: AlfredNavTask, planner, search: SearchConfig, arrival: Ar
                       "first_seen_step": seen.step_index}
     slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, search, arrival)
     categories = task.scene.object_types()
-    slot.reset(episode_info(episode, categories))
+    slot.reset(episode_info(episode, categories, next_step))
     while not task.done:
         inputs = task.planner_inputs(categories)
         action = slot.plan(inputs)

@@ -32,8 +32,11 @@ from film_pip.grid import gaussian_blob
 from film_pip.types import SPECIAL_LABELS
 
 
-def instruction_text(ep: AlfredEpisode) -> str:
-    return instruction_of({"instruction": ep.instruction, "task_desc": ep.task_desc})
+def instruction_text(ep: AlfredEpisode, next_step: bool = False) -> str:
+    info = {"instruction": ep.instruction, "task_desc": ep.task_desc}
+    if next_step:
+        info["next_instruction"] = ep.next_instruction
+    return instruction_of(info)
 
 
 def train_episodes(world, data, log: Callable[[str], None]) -> Iterator[tuple[AlfredEpisode, object]]:
@@ -86,9 +89,10 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
             continue
         picks = {0} | {int(k) for k in rng.integers(0, len(poses), size=max(0, data.states_per_episode - 1))}
         start_heading = scene.frame.film_o(ep.start_pose.rotation)
+        text = instruction_text(ep, c.next_step_instruction)
         for k, action in enumerate(ep.expert_actions + ["Stop"]):
             if k in picks:
-                request = canvas_request(task.planner_inputs(categories), categories, instruction_text(ep),
+                request = canvas_request(task.planner_inputs(categories), categories, text,
                                          task.visited, start_heading)
                 path = np.zeros(request.shape, np.uint8)
                 for cell in cells[k:]:
@@ -98,7 +102,7 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
                 goal = gaussian_blob(request.shape, goal_cell, sigma)
                 turns = request.turns_to(c.canvas_frame)
                 builder.add(np.rot90(request.labels, turns), request.label_names,
-                            instruction_text(ep), np.rot90(path, turns), np.rot90(goal, turns))
+                            text, np.rot90(path, turns), np.rot90(goal, turns))
             if action != "Stop":
                 task.step(action)
     bar.close()

@@ -60,6 +60,10 @@ class AlfredNavWorldConfig(TypedConfig):
                            "as it does now (agent) or as it did when the instruction was given (instruction), "
                            "where the instruction's left and right are always one side; saved with the "
                            "checkpoint, the PIP planner turns its canvases the same way")
+    next_step_instruction: bool = Field(
+        False, description="the planner also reads the description of the step after the walk (what the "
+                           "agent will act on, and where): ALFRED gives the agent every step's description at "
+                           "the start, and FILM's language module reads them all; training states read it too")
     holdout_floor_plans: list[str] = Field(
         default_factory=list, description="training: train-split floor plans (e.g. FloorPlan20) kept out of "
                                           "the training set, for eval_split: holdout")
@@ -148,7 +152,8 @@ class AlfredNavWorld(World):
 
     def play(self, planner, episode: AlfredEpisode, record: list | None = None) -> tuple[AlfredNavTask, dict]:
         """Play one episode; ``record`` (a list) receives each step's (planner_inputs, action id)."""
-        return play_episode(self.make_task(episode), planner, self.config.search, self.config.arrival, record)
+        return play_episode(self.make_task(episode), planner, self.config.search, self.config.arrival, record,
+                            self.config.next_step_instruction)
 
     def evaluate(self, planner, items: Iterable[AlfredEpisode | EpisodeError], otf=None, *, output: str | Path,
                  progress: bool = True, log=None, **_: object) -> dict:

@@ -45,8 +45,9 @@ from mapping.canvas import CanvasLayers, label_canvas, pool_max
 
 
 def instruction_of(episode_info: dict) -> str:
-    """What a language-conditioned backend reads: the subgoal's instruction, the task as context."""
-    parts = [str(episode_info.get(k, "")).strip() for k in ("instruction", "task_desc")]
+    """What a language-conditioned backend reads: the subgoal's instruction, the next step's where the
+    world hands it over, the task as context."""
+    parts = [str(episode_info.get(k, "")).strip() for k in ("instruction", "next_instruction", "task_desc")]
     return " ".join(p for p in parts if p)
 
 
