@@ -42,6 +42,13 @@ ROWS = {
     # belief search against the frontier fallback (adapters/film/search.py, adapters/film/room_prior.py)
     "PIP, frontier search": ("configs/alfred-nav-pip.yaml", ["world.search.strategy=frontier"]),
     "PIP, room prior": ("configs/alfred-nav-pip.yaml", ["world.search.room_prior=builtin:alfred-train"]),
+    # rejected (benchmarks/NOTES.md): the instance the step's words point at (adapters/film/instance_grounding.py)
+    "PIP, instance grounding (rejected)": ("configs/alfred-nav-pip.yaml", ["world.arrival.ground_instances=true"]),
+    # rejected on the holdout: a checkpoint that also reads the next step's description, trained by
+    # film-pip train configs/alfred-nav-pip.yaml world.next_step_instruction=true text_encoder.max_length=80
+    # train.output_dir=runs/alfred-nav-next
+    "PIP, next step (rejected)": ("configs/alfred-nav-pip.yaml", [
+        "world.next_step_instruction=true", "text_encoder.max_length=80", "planner.checkpoint=runs/alfred-nav-next/final"]),
     "expert": ("configs/alfred-nav-fmm.yaml", ["planner.type=expert"]),
 }
 

@@ -115,6 +115,11 @@ for _label, _kind in BASELINES.items():
     ROWS[f"{_label} (strong)"] = {"config": f"configs/{_kind}-{{setting}}.yaml", "overrides": []}
     ROWS[f"{_label} (paper)"] = {"config": f"configs/{_kind}-{{setting}}.yaml", "overrides": [
         "planner.size=paper", f"planner.checkpoint=runs/{_kind}-{{setting}}-paper/final"]}
+# more draws of the strong DT, whose shipped MO1G run did not reproduce on another machine: the same
+# config with train.seed=N, trained into runs/dt-<setting>-seed<N>
+for _seed in (1, 2):
+    ROWS[f"DT (strong), seed {_seed}"] = {"config": "configs/dt-{setting}.yaml", "overrides": [
+        f"planner.checkpoint=runs/dt-{{setting}}-seed{_seed}/final"]}
 
 
 def table2(args) -> None:
@@ -135,7 +140,7 @@ def table2(args) -> None:
             print(f"skipping {name}: no checkpoint at {ckpt}")
             continue
         tag = f"{args.setting}-" + name.replace(" ", "").replace("-", "minus").replace("+", "").replace(
-            "(", "-").replace(")", "").lower()
+            "(", "-").replace(")", "").replace(",", "-").lower()
         rows[name] = run_row(row_config, overrides + args.overrides, eps, tag)
     if not args.rows or "heldout" in args.rows:
         held = episode_file(args.setting, args.n, "heldout")

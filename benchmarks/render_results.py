@@ -146,6 +146,10 @@ ALFRED_CHOSEN = {
            "legs and the arrival hedge on 400 holdout episodes",
     "PIP - g": "nothing: PIP's config without the goal channel, a quarter of its steps",
     "PIP, instruction frame": "checkpoint steps on the holdout floor plans' learning curve; the slot as PIP",
+    "PIP, instance grounding (rejected)": "nothing to report: rejected on the choosing splits (holdout t60 +5.3 pp, "
+                                          "valid_seen t20 -6.0 pp, full observability; NOTES)",
+    "PIP, next step (rejected)": "nothing to report: rejected on the holdout t60 sample (PIP's recipe and steps, "
+                                 "reading the next step too)",
     "PIP, without the hedge": "PIP before the hedge (the hedge was chosen on the holdout)",
     "PIP, frontier search": "nothing: PIP with the slot's frontier search while the object is unseen",
     "PIP, room prior": "the prior's table from train-split floor plans other than the holdout ones; kept or not on "

@@ -50,6 +50,24 @@ def test_episodes_follow_the_design_rules():
     assert second.target.type == "DeskLamp"  # the ToggleObject after it acts on the lamp
     assert set(second.expert_actions) <= {"MoveAhead", "RotateLeft", "RotateRight"}
     assert parse_episode(episode_line(second)) == second
+    assert second.next_instruction == traj.annotations[0].high_descs[3]  # the step the walk leads to
+
+
+def test_the_next_steps_description_reaches_the_planner_only_where_the_world_asks():
+    from adapters.alfred.play import episode_info
+    from adapters.alfred.training import instruction_text
+    from adapters.film.planner import instruction_of
+
+    traj = load_trajectory(FULL[-1])
+    ep = next(e for e in build_episodes(traj) if not isinstance(e, EpisodeError) and e.subgoal == 0)
+    assert ep.next_instruction and ep.next_instruction not in ep.instruction
+    plain, told = instruction_of(episode_info(ep, [])), instruction_of(episode_info(ep, [], next_step=True))
+    assert ep.next_instruction not in plain and plain == instruction_text(ep)
+    assert episode_info(ep, [])["next_step"] == ep.next_instruction  # the slot's instance grounding reads it
+    assert told == f"{ep.instruction} {ep.next_instruction} {ep.task_desc}" == instruction_text(ep, True)
+    old = json.loads(episode_line(ep))
+    del old["next_instruction"]  # episode files written before the field read as before
+    assert parse_episode(json.dumps(old)).next_instruction == ""
 
 
 def test_malformed_episode_line_names_line_and_field():
@@ -211,6 +229,20 @@ def test_training_states_mix_full_and_partial_observability():
     full = training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0)), data, progress=False)
     assert all(unknown(partial)) and not any(unknown(full))
     assert (full.path.sum((1, 2)) > 0).all() and np.isclose(full.goal.max((1, 2)), 1.0).all()
+
+
+def test_training_states_read_the_next_step_where_the_world_asks():
+    from adapters.alfred.training import training_set, train_episodes
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from film_pip.config import DataConfig
+
+    data = DataConfig(episodes=3, seed=3, states_per_episode=1)
+    world = AlfredNavWorld(AlfredNavWorldConfig(next_step_instruction=True))
+    nexts = [ep.next_instruction for ep, _ in train_episodes(world, data, print)]
+    told = training_set(world, data, progress=False).instructions
+    plain = training_set(AlfredNavWorld(AlfredNavWorldConfig()), data, progress=False).instructions
+    assert all(any(n in t for t in told) for n in nexts)
+    assert not any(n in t for n in nexts for t in plain)
 
 
 def test_goal_channel_marks_the_stop_cell_or_the_target_object():

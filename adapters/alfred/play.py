@@ -44,9 +44,10 @@ def first_episodes(n: int, alfred_root: str | None = None, split: str = "valid_u
 
 
 def episode_info(episode: AlfredEpisode, categories: list[str], next_step: bool = False) -> dict:
-    """What FILM's agent knows at a subgoal's start, as the slot's ``reset`` receives it; ``next_step``
-    adds the description of the step after the walk (``world.next_step_instruction``)."""
-    info = {"instruction": episode.instruction, "task_desc": episode.task_desc,
+    """What FILM's agent knows at a subgoal's start, as the slot's ``reset`` receives it. The description
+    of the step after the walk is always there as ``next_step`` (the slot's instance grounding reads it);
+    ``next_step`` true also hands it to the backend's text (``world.next_step_instruction``)."""
+    info = {"instruction": episode.instruction, "task_desc": episode.task_desc, "next_step": episode.next_instruction,
             "categories": categories, "goal_type": episode.target.type}
     if next_step:
         info["next_instruction"] = episode.next_instruction

@@ -56,6 +56,11 @@ class ArrivalConfig(StrictModel):
         None, gt=0, description="the distance within which a stop counts as also reaching the plan's other "
                                 "likely instances (null: reach_m); those are reached besides the chosen one, "
                                 "never instead, so up to the success radius costs it nothing")
+    ground_instances: bool = Field(
+        False, description="with several instances of the goal type on the map, give PIP's goal channel the ones "
+                           "that have the most types the step's words name within ground_radius_cells "
+                           "(adapters/film/instance_grounding.py), so that PIP inpaints its path to them")
+    ground_radius_cells: int = Field(4, ge=0, description="25 cm cells: how near a named type must be")
 
 
 def chosen_instance(goal: np.ndarray, plan: Plan | None, agent: Cell) -> np.ndarray:

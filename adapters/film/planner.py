@@ -36,6 +36,7 @@ from adapters.film.film_exact import FILMExact
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.geometry import FILM_CELLS
 from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
+from adapters.film.instance_grounding import named_instances
 from adapters.film.search import SearchConfig, best_look, frontier_leg, load_prior
 from film_pip.grid import in_grid
 from film_pip.planners.base import Planner, build_planner
@@ -95,6 +96,7 @@ class EpisodeContext:
     """What the slot was told at the episode's start, and the heading the instruction was given in."""
 
     instruction: str = ""
+    step_text: str = ""  # the step's own words and the next step's, without the task: what instances are told by
     categories: list[str] = field(default_factory=list)
     goal_type: str | None = None
     instruction_heading: float | None = None  # the heading at the episode's first step
@@ -157,7 +159,9 @@ class FILMPlanner:
 
     def reset(self, episode_info: dict | None = None) -> None:
         info = episode_info or {}
-        self.episode = EpisodeContext(instruction_of(info), list(info.get("categories", [])), info.get("goal_type"))
+        step_text = " ".join(str(info.get(k, "")).strip() for k in ("instruction", "next_step")).strip()
+        self.episode = EpisodeContext(instruction_of(info), step_text, list(info.get("categories", [])),
+                                      info.get("goal_type"))
         self.route = RouteState()
         self.contact = ContactMap()
         self.searching = SearchState()
@@ -239,6 +243,9 @@ class FILMPlanner:
         if self.search.room_prior is not None and not self.searching.found_before and request.known_goal is None:
             request.known_goal = load_prior(self.search.room_prior).goal_channel(
                 request, self.episode.goal_type, self.search.prior_sigma)
+        if self.arrival.ground_instances and self.episode.goal_type and request.known_goal is None:
+            request.known_goal = named_instances(request, self.episode.goal_type, self.episode.step_text,
+                                                 self.arrival.ground_radius_cells)
         plan = self.backend.plan(request)
         self.route.follow(plan)
         self.stats["replans"] += 1
