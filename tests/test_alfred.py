@@ -61,7 +61,7 @@ def test_the_next_steps_description_reaches_the_planner_only_where_the_world_ask
     traj = load_trajectory(FULL[-1])
     ep = next(e for e in build_episodes(traj) if not isinstance(e, EpisodeError) and e.subgoal == 0)
     assert ep.next_instruction and ep.next_instruction not in ep.instruction
-    plain, told = instruction_of(episode_info(ep, [])), instruction_of(episode_info(ep, [], next_step=True))
+    plain, told = instruction_of(episode_info(ep, [])), instruction_of(episode_info(ep, [], read_next=True))
     assert ep.next_instruction not in plain and plain == instruction_text(ep)
     assert episode_info(ep, [])["next_step"] == ep.next_instruction  # the slot's instance grounding reads it
     assert told == f"{ep.instruction} {ep.next_instruction} {ep.task_desc}" == instruction_text(ep, True)

@@ -43,19 +43,19 @@ def first_episodes(n: int, alfred_root: str | None = None, split: str = "valid_u
     return out[:n]
 
 
-def episode_info(episode: AlfredEpisode, categories: list[str], next_step: bool = False) -> dict:
+def episode_info(episode: AlfredEpisode, categories: list[str], read_next: bool = False) -> dict:
     """What FILM's agent knows at a subgoal's start, as the slot's ``reset`` receives it. The description
     of the step after the walk is always there as ``next_step`` (the slot's instance grounding reads it);
-    ``next_step`` true also hands it to the backend's text (``world.next_step_instruction``)."""
+    ``read_next`` also hands it to the backend's text as ``next_instruction`` (``world.next_step_instruction``)."""
     info = {"instruction": episode.instruction, "task_desc": episode.task_desc, "next_step": episode.next_instruction,
             "categories": categories, "goal_type": episode.target.type}
-    if next_step:
+    if read_next:
         info["next_instruction"] = episode.next_instruction
     return info
 
 
 def play_episode(task: AlfredNavTask, planner, search: SearchConfig, arrival: ArrivalConfig,
-                 record: list | None = None, next_step: bool = False) -> tuple[AlfredNavTask, dict]:
+                 record: list | None = None, read_next: bool = False) -> tuple[AlfredNavTask, dict]:
     """Play ``task`` to its end; ``record`` (a list) receives each step's (planner_inputs, action id).
     ``planner.type=expert`` replays the episode's expert actions and then stops (the upper bound)."""
     from adapters.film.planner import FILMPlanner
@@ -71,7 +71,7 @@ def play_episode(task: AlfredNavTask, planner, search: SearchConfig, arrival: Ar
                       "first_seen_step": seen.step_index}
     slot = planner if isinstance(planner, FILMPlanner) else FILMPlanner(planner, search, arrival)
     categories = task.scene.object_types()
-    slot.reset(episode_info(episode, categories, next_step))
+    slot.reset(episode_info(episode, categories, read_next))
     while not task.done:
         inputs = task.planner_inputs(categories)
         action = slot.plan(inputs)

@@ -32,9 +32,9 @@ from film_pip.grid import gaussian_blob
 from film_pip.types import SPECIAL_LABELS
 
 
-def instruction_text(ep: AlfredEpisode, next_step: bool = False) -> str:
+def instruction_text(ep: AlfredEpisode, read_next: bool = False) -> str:
     info = {"instruction": ep.instruction, "task_desc": ep.task_desc}
-    if next_step:
+    if read_next:
         info["next_instruction"] = ep.next_instruction
     return instruction_of(info)
 

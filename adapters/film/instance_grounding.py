@@ -17,10 +17,10 @@ import numpy as np
 from scipy import ndimage
 
 from adapters.film.conventions import humanize
-from film_pip.types import AGENT, FREE, OBSTACLE, UNKNOWN, VISITED, PlanRequest
+from adapters.film.room_prior import NOT_OBJECTS
+from film_pip.types import PlanRequest
 
 EIGHT = np.ones((3, 3), bool)
-NOT_OBJECTS = {FREE, OBSTACLE, AGENT, UNKNOWN, VISITED}
 GENERIC = {"top", "basin"}  # "counter top" is "the counter", "sink basin" is "the sink"
 
 
