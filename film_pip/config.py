@@ -340,7 +340,7 @@ def parse_overrides(overrides: list[str]) -> list[tuple[list[str], Any]]:
         key, raw = item.split("=", 1)
         try:
             value = yaml.safe_load(raw) if raw != "" else None
-        except yaml.YAMLError:
+        except (yaml.YAMLError, ValueError):  # ValueError: a "\U" escape past U+10FFFF
             value = raw
         parsed.append((key.strip().split("."), value))
     return parsed
@@ -439,6 +439,11 @@ def _read_yaml(path: Path):
             where = str(path)
         why = getattr(err, "problem", None) or getattr(err, "reason", None) or str(err).splitlines()[0]
         raise ConfigError(f"{where}: not valid YAML ({why})") from None
+    except ConfigError:
+        raise
+    except ValueError as err:  # PyYAML's scanner lets chr() fail on a "\U" escape past U+10FFFF
+        line = loader.get_mark().line + 1 if loader is not None else 1
+        raise ConfigError(f"{path}:{line}: not valid YAML ({err})") from None
     finally:
         if loader is not None:
             loader.dispose()

@@ -110,6 +110,8 @@ def test_a_base_section_of_another_type_is_replaced_not_merged(tmp_path):
     (b"world: {type: compile\n", r"bad\.yaml:2: not valid YAML"),
     (b"world:\n  type: compile\n  setting: \xff\n", r"bad\.yaml:3: not UTF-8 text \(byte 0xff\)"),
     (b"base: bad.yaml\n", r"bad\.yaml: base: makes a loop \(bad\.yaml -> bad\.yaml\)"),
+    # PyYAML's scanner raises a plain ValueError for a code point past U+10FFFF (found by the fuzzer)
+    (b"world:\n  type: compile\ntext_encoder: \"\\U00110000\"\n", r"bad\.yaml:3: not valid YAML"),
 ])
 def test_a_broken_config_file_is_one_line_naming_file_and_line(tmp_path, content, message):
     (tmp_path / "bad.yaml").write_bytes(content)
