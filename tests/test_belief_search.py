@@ -90,16 +90,9 @@ def test_room_prior_loads_the_shipped_table_and_names_a_bad_file(tmp_path):
 def test_slot_gives_the_prior_goal_only_while_the_goal_is_unseen():
     from adapters.film.planner import FILMPlanner
     from adapters.film.search import SearchConfig
-    from film_pip.planners.fmm import FMMPlanner
-    from tests.test_film_slot import inputs
+    from tests.test_film_slot import inputs, known_goal_recorder
 
-    class Seen(FMMPlanner):
-        def plan(self, request):
-            self.known.append(request.known_goal)
-            return super().plan(request)
-
-    backend = Seen()
-    backend.known = []
+    backend = known_goal_recorder()
     slot = FILMPlanner(backend, SearchConfig(room_prior="builtin:alfred-train"))
     slot.reset({"instruction": "walk to the sink", "categories": ["Sink", "CounterTop"], "goal_type": "Apple"})
     inp = inputs((122, 122), 0.0)

@@ -23,6 +23,20 @@ def inputs(cell=(120, 120), o=0.0, goal_cell=None, obstacles=(), size=240):
             "goal": goal, "found_goal": int(goal_cell is not None), "wait": False}
 
 
+def known_goal_recorder():
+    """An FMM backend that records the known goal channel of every request the slot sends it."""
+    from film_pip.planners.fmm import FMMPlanner
+
+    class KnownGoals(FMMPlanner):
+        def plan(self, request):
+            self.known.append(request.known_goal)
+            return super().plan(request)
+
+    backend = KnownGoals()
+    backend.known = []
+    return backend
+
+
 def test_pose_to_cell_follows_film():
     cell, o = pose_to_cell([1.0, 2.0, 450.0, 10, 250, 5, 245])
     assert cell == (int(2.0 * 100 / 5 - 10), int(1.0 * 100 / 5 - 5)) and o == 90.0

@@ -58,16 +58,9 @@ def test_words_name_labels_by_their_own_words():
 def test_the_slot_gives_pip_the_named_instance_only_when_asked(ground):
     from adapters.film.arrival import ArrivalConfig
     from adapters.film.planner import FILMPlanner
-    from film_pip.planners.fmm import FMMPlanner
-    from tests.test_film_slot import inputs
+    from tests.test_film_slot import inputs, known_goal_recorder
 
-    class Seen(FMMPlanner):
-        def plan(self, request):
-            self.known.append(request.known_goal)
-            return super().plan(request)
-
-    backend = Seen()
-    backend.known = []
+    backend = known_goal_recorder()
     slot = FILMPlanner(backend, arrival=ArrivalConfig(ground_instances=ground))
     slot.reset({"instruction": "Turn around.", "next_step": "Pick up the apple from the sink.",
                 "task_desc": "Put an apple on the dining table.", "categories": ["Apple", "SinkBasin", "DiningTable"],
