@@ -3,7 +3,8 @@
 A world that can export hands over ``expert_rollouts(data)``: for each expert episode, the planner's view
 (``PlanRequest``) at each state and the move the expert made there, ending with the move that enters the
 target. Off-path rollouts start where a few random moves left the agent, as PIP's off-path states do.
-- observation: ``grid_observation`` (film_pip/planners/grid_encoder.py);
+- observation: ``grid_observation`` (film_pip/planners/grid_encoder.py), or what ``observe`` makes of the
+  request (the text row's pair: labels and the instruction's sentence embedding, a d3rlpy tuple observation);
 - action: the move's id (0 up, 1 down, 2 left, 3 right), or, for the continuous-action algorithms, the
   move's unit direction (row, col), which ``nearest_move`` decodes;
 - reward: 1 on the move that enters the target, ``step_reward`` on every other; that move is terminal.
@@ -12,7 +13,7 @@ target. Off-path rollouts start where a few random moves left the agent, as PIP'
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Iterable
+from typing import Callable, Iterable
 
 import numpy as np
 
@@ -25,22 +26,25 @@ Rollout = list[tuple[PlanRequest, int]]
 
 
 def expert_dataset(rollouts: Iterable[Rollout], vocabulary: list[str], continuous: bool = False,
-                   step_reward: float = -0.01) -> MDPDataset:
+                   step_reward: float = -0.01,
+                   observe: Callable[[PlanRequest], np.ndarray | list[np.ndarray]] | None = None) -> MDPDataset:
+    observe = observe or (lambda request: grid_observation(request, vocabulary))
     obs, actions, rewards, terminals = [], [], [], []
     for rollout in rollouts:
         if not rollout:
             continue
         for k, (request, action) in enumerate(rollout):
             last = k == len(rollout) - 1
-            obs.append(grid_observation(request, vocabulary))
+            obs.append(observe(request))
             actions.append(action)
             rewards.append(1.0 if last else step_reward)
             terminals.append(1.0 if last else 0.0)
     if not obs:
         raise ValueError("the world gave no expert rollout to export")
     moves = np.asarray(actions, dtype=np.int64)
+    parts = obs[0] if isinstance(obs[0], list) else None
     return MDPDataset(
-        observations=np.stack(obs),
+        observations=np.stack(obs) if parts is None else [np.stack([o[i] for o in obs]) for i in range(len(parts))],
         actions=MOVE_DIRECTIONS[moves] if continuous else moves,
         rewards=np.asarray(rewards, dtype=np.float32),
         terminals=np.asarray(terminals, dtype=np.float32),

@@ -38,23 +38,31 @@ def _metrics_adapter(store: dict):
     return KeepFactory()
 
 
-def _export(cfg: ExperimentConfig, world: Any, planner_cls: type, log: Callable):
-    """The world's expert data as d3rlpy's ``MDPDataset``: the grid moves, or the planner's own export
-    (the pick-and-place baselines)."""
+def _export(cfg: ExperimentConfig, world: Any, planner_cls: type, log: Callable, extras: dict):
+    """The world's expert data as d3rlpy's ``MDPDataset``: the grid moves (for the text row, with the
+    instruction's sentence embedding), or the planner's own export (the pick-and-place baselines)."""
     if planner_cls.capability == "expert_rollouts":
+        from film_pip.planners.grid_encoder import GridObservation
+        from film_pip.text_encoders import build_text_encoder
+
+        text = extras.get("text_encoder")
+        observe = GridObservation(world.vocabulary(), build_text_encoder(text) if text else None)
         return expert_dataset(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
-                              continuous=planner_cls.continuous, step_reward=cfg.planner.step_reward)
+                              continuous=planner_cls.continuous, step_reward=cfg.planner.step_reward,
+                              observe=observe)
     return planner_cls.export(world, cfg, log)
 
 
-def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, log: Callable):
+def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, log: Callable, extras: dict):
     fields = {"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
               "continuous": planner_cls.continuous, "step_reward": cfg.planner.step_reward}
     if planner_cls.capability != "expert_rollouts":  # another kind of data (the grid runs keep their key)
         fields["capability"] = planner_cls.capability
+    if extras.get("text_encoder"):  # the text row's observations (the ids runs keep their key)
+        fields["text_encoder"] = extras["text_encoder"]
     key = json.dumps(fields, sort_keys=True)
     started = time.perf_counter()
-    dataset, built = cached(out / "dataset.h5", key, lambda: _export(cfg, world, planner_cls, log),
+    dataset, built = cached(out / "dataset.h5", key, lambda: _export(cfg, world, planner_cls, log, extras),
                             save_dataset, load_dataset)
     if built:
         log(f"built {dataset.transition_count} transitions of {len(dataset.episodes)} expert rollouts in "
@@ -62,12 +70,19 @@ def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, lo
     return dataset
 
 
+def _build(algo: Any, dataset: Any) -> None:
+    """``algo.build_with_dataset`` as d3rlpy's own ``fit`` builds: 2.8's ``build_with_dataset`` keeps only
+    the first shape of a tuple observation (the text row's pair)."""
+    shape = dataset.sample_transition().observation_signature.shape
+    algo.create_impl(shape[0] if len(shape) == 1 else shape, dataset.dataset_info.action_size)
+
+
 def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False, overwrite: bool = False,
                   log: Callable[[str], None] = print, progress: bool = True) -> Path:
     import d3rlpy
     import structlog
 
-    from film_pip.planners.offline_rl import networks, save_algorithm
+    from film_pip.planners.offline_rl import networks, save_algorithm, text_extras
 
     # d3rlpy logs every fit's dataset and parameters at info level; the run's own log says what matters
     structlog.configure(wrapper_class=structlog.make_filtering_bound_logger(logging.WARNING))
@@ -79,13 +94,13 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
         import torch
 
         torch.set_num_threads(tc.num_threads)
-    dataset = _dataset(cfg, world, planner_cls, out, log)
     vocabulary = world.vocabulary()
-    extras = planner_cls.world_extras(world)
+    extras = {**planner_cls.world_extras(world), **text_extras(cfg.planner, cfg.text_encoder)}
+    dataset = _dataset(cfg, world, planner_cls, out, log, extras)
     d3rlpy.seed(tc.seed)
     algo = planner_cls.algorithm_config(cfg.planner, vocabulary, tc.batch_size, tc.learning_rate,
                                         **extras).create(device=cfg.planner.device)
-    algo.build_with_dataset(dataset)
+    _build(algo, dataset)
     ckpt = Checkpointer(out)
     start, wall_before = 0, 0.0
     if resume:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from film_pip.planners.base import Planner, build_planner
+from film_pip.planners.base import CheckpointMismatchError, Planner, build_planner
 
 if TYPE_CHECKING:
     from film_pip.config import ExperimentConfig
@@ -26,5 +26,5 @@ def planner_for_eval(cfg: ExperimentConfig) -> Planner:
         planner_cfg = planner_cfg.model_copy(update={"seed": cfg.eval.seed})
     try:
         return build_planner(planner_cfg)
-    except FileNotFoundError as err:
+    except (FileNotFoundError, CheckpointMismatchError) as err:
         raise EvalPlannerError(str(err)) from None

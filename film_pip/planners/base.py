@@ -18,6 +18,10 @@ from film_pip.types import Plan, PlanRequest
 BUILTIN_DIR = Path(__file__).resolve().parent.parent / "checkpoints"
 
 
+class CheckpointMismatchError(ValueError):
+    """A checkpoint that the planner's config contradicts (one line: the folder and the field)."""
+
+
 def checkpoint_folder(spec: str, what: str) -> Path:
     """``planner.checkpoint``: a folder, or ``builtin:NAME`` for a shipped one; it must hold a
     ``planner_config.json``."""

@@ -8,6 +8,12 @@ An observation is a (4, H, W) uint8 array (the paper's "objects as distinct inte
 The encoder looks each id up in an embedding table (one table for the labels and the objects named, so
 "this cell holds the target" is a comparison of two rows), then runs convolutions and fully connected
 layers. d3rlpy's algorithms put their own heads on its features.
+
+With ``planner.instruction: text`` (the text row) the instruction reaches the baseline as language instead:
+the observation is a pair, the labels' (1, H, W) uint8 ids and the sentence embedding of the instruction by
+the experiment's frozen text encoder (for MiniLM, the masked mean of the same token states PIP's
+cross-attention reads, L2-normalised). A linear layer turns the embedding into the rows that stand for the
+target, the reference and the direction; nothing tells it which label the words name.
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import io
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import torch
@@ -54,6 +61,33 @@ def grid_observation(request: PlanRequest, vocabulary: list[str]) -> np.ndarray:
     return obs
 
 
+class GridObservation:
+    """A request as a baseline's observation: ``grid_observation``, or with a ``text_encoder`` the pair
+    (labels, the instruction's sentence embedding) of the text row."""
+
+    def __init__(self, vocabulary: list[str], text_encoder: Any | None = None):
+        self.vocabulary, self.text_encoder = list(vocabulary), text_encoder
+
+    @property
+    def text_dim(self) -> int:
+        return self.text_encoder.label_dim if self.text_encoder is not None else 0
+
+    def __call__(self, request: PlanRequest) -> np.ndarray | list[np.ndarray]:
+        grid = grid_observation(request, self.vocabulary)
+        if self.text_encoder is None:
+            return grid
+        # embed_labels is the encoder's pooled, normalised sentence embedding, cached per string
+        text = self.text_encoder.embed_labels([request.instruction])[0].numpy().astype(np.float32)
+        return [grid[:1], text]
+
+    def batch(self, requests: list[PlanRequest]) -> np.ndarray | list[np.ndarray]:
+        """The observations of ``requests`` stacked (per part, for the pair)."""
+        obs = [self(r) for r in requests]
+        if self.text_encoder is None:
+            return np.stack(obs)
+        return [np.stack([o[0] for o in obs]), np.stack([o[1] for o in obs])]
+
+
 def _mlp(sizes: list[int]) -> nn.Sequential:
     layers: list[nn.Module] = []
     for a, b in zip(sizes, sizes[1:]):
@@ -70,14 +104,17 @@ class _GridTrunk(nn.Module):
 
     def __init__(self, shape: tuple[int, int, int], vocabulary_size: int, embed_dim: int,
                  conv_channels: list[int], extra_inputs: int, fc: list[int], target_match: bool = False,
-                 agent_id: int = 0, neighbour_scores: bool = False):
+                 agent_id: int = 0, neighbour_scores: bool = False, text_dim: int = 0):
         super().__init__()
-        _, h, w = shape
+        _, h, w = shape[0] if text_dim else shape  # the text row's shape is the pair's
         if neighbour_scores and not agent_id:
             raise ValueError("neighbour_scores needs the agent's label id (agent_id)")
         self.target_match, self.agent_id, self.neighbour_scores = target_match, agent_id, neighbour_scores
         self.labels = nn.Embedding(vocabulary_size + 1, embed_dim)
         self.directions = nn.Embedding(len(COMPASS) + 1, embed_dim)
+        self.text_dim = text_dim
+        if text_dim:  # the instruction's rows (target, reference, direction) from its sentence embedding
+            self.text_goal = nn.Linear(text_dim, 3 * embed_dim)
         convs: list[nn.Module] = []
         width = 4 * embed_dim + (2 * embed_dim + 2 if target_match else 0)
         for k, c in enumerate(conv_channels):
@@ -89,14 +126,24 @@ class _GridTrunk(nn.Module):
         self.convs = nn.Sequential(*convs)
         self.fc = _mlp([(8 if neighbour_scores else width * h * w) + extra_inputs, *fc])
 
-    def grid_features(self, x: torch.Tensor) -> torch.Tensor:
-        ids = x.long()
-        cells = self.labels(ids[:, 0])
-        target = self.labels(ids[:, 1])
-        reference = self.labels(ids[:, 2])
-        direction = self.directions(ids[:, 3].clamp(max=len(COMPASS)))
+    def grid_features(self, x: torch.Tensor | list[torch.Tensor]) -> torch.Tensor:
+        if self.text_dim:
+            ids = x[0].long()
+            cells = self.labels(ids[:, 0])
+            h, w = ids.shape[-2:]
+            target, reference, direction = (
+                g[:, None, None].expand(-1, h, w, -1) for g in self.text_goal(x[1].float()).chunk(3, -1))
+        else:
+            ids = x.long()
+            cells = self.labels(ids[:, 0])
+            target = self.labels(ids[:, 1])
+            reference = self.labels(ids[:, 2])
+            direction = self.directions(ids[:, 3].clamp(max=len(COMPASS)))
         parts = [cells, target, reference, direction]
-        if self.target_match:  # where the named objects are: products of the rows, and exact matches
+        if self.target_match and self.text_dim:  # the products, and their sums for the exact matches
+            parts += [cells * target, cells * reference, (cells * target).sum(-1, keepdim=True),
+                      (cells * reference).sum(-1, keepdim=True)]
+        elif self.target_match:  # where the named objects are: products of the rows, and exact matches
             parts += [cells * target, cells * reference, (ids[:, 0] == ids[:, 1]).unsqueeze(-1).float(),
                       ((ids[:, 0] == ids[:, 2]) & (ids[:, 2] > 0)).unsqueeze(-1).float()]
         out = self.convs(torch.cat(parts, -1).permute(0, 3, 1, 2))
@@ -114,12 +161,13 @@ class _GridTrunk(nn.Module):
 
 class GridIdEncoder(Encoder):
     def __init__(self, shape, vocabulary_size: int, embed_dim: int, conv_channels: list[int], fc: list[int],
-                 target_match: bool = False, agent_id: int = 0, neighbour_scores: bool = False):
+                 target_match: bool = False, agent_id: int = 0, neighbour_scores: bool = False,
+                 text_dim: int = 0):
         super().__init__()
         self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, 0, fc, target_match, agent_id,
-                                neighbour_scores)
+                                neighbour_scores, text_dim)
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor | list[torch.Tensor]) -> torch.Tensor:
         return self.trunk.fc(self.trunk.grid_features(x))
 
 
@@ -128,12 +176,12 @@ class GridIdEncoderWithAction(EncoderWithAction):
 
     def __init__(self, shape, action_size: int, vocabulary_size: int, embed_dim: int,
                  conv_channels: list[int], fc: list[int], target_match: bool = False, agent_id: int = 0,
-                 neighbour_scores: bool = False):
+                 neighbour_scores: bool = False, text_dim: int = 0):
         super().__init__()
         self.trunk = _GridTrunk(shape, vocabulary_size, embed_dim, conv_channels, action_size, fc, target_match,
-                                agent_id, neighbour_scores)
+                                agent_id, neighbour_scores, text_dim)
 
-    def forward(self, x: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor | list[torch.Tensor], action: torch.Tensor) -> torch.Tensor:
         return self.trunk.fc(torch.cat([self.trunk.grid_features(x), action], 1))
 
 
@@ -155,23 +203,31 @@ class GridIdEncoderFactory(EncoderFactory):
     target_match: bool = False
     agent_id: int = 0
     neighbour_scores: bool = False
+    text_dim: int = 0  # the text row: the width of the sentence embedding beside the labels
 
     def create(self, observation_shape) -> GridIdEncoder:
-        return GridIdEncoder(tuple(observation_shape), self.vocabulary_size, self.embed_dim,
+        return GridIdEncoder(_shape(observation_shape), self.vocabulary_size, self.embed_dim,
                              list(self.conv_channels), list(self.fc), self.target_match, self.agent_id,
-                             self.neighbour_scores)
+                             self.neighbour_scores, self.text_dim)
 
     def create_with_action(self, observation_shape, action_size: int,
                            discrete_action: bool = False) -> GridIdEncoderWithAction:
         if discrete_action:
             raise ValueError("the grid encoder's critic takes continuous actions only")
-        return GridIdEncoderWithAction(tuple(observation_shape), action_size, self.vocabulary_size,
+        return GridIdEncoderWithAction(_shape(observation_shape), action_size, self.vocabulary_size,
                                        self.embed_dim, list(self.conv_channels), list(self.fc), self.target_match,
-                                       self.agent_id, self.neighbour_scores)
+                                       self.agent_id, self.neighbour_scores, self.text_dim)
 
     @staticmethod
     def get_type() -> str:
         return "film_pip_grid"
+
+
+def _shape(observation_shape) -> tuple:
+    """d3rlpy's observation shape as a tuple, or for the text row's pair a tuple of two."""
+    if observation_shape and isinstance(observation_shape[0], (list, tuple)):
+        return tuple(tuple(s) for s in observation_shape)
+    return tuple(observation_shape)
 
 
 register_encoder_factory(GridIdEncoderFactory)

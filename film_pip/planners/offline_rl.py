@@ -9,6 +9,9 @@ direction of the move, decoded to the nearest of the four moves. Training: film_
 Sizes (``planner.size``): "paper", the paper's appendix (2 convolutions of 16 channels, 2 fully connected
 layers of 40, lr 1e-3, gamma 0.99, tau 0.001); "strong", larger and told per cell where the named
 objects are (``target_match``), within the CPU budget.
+``planner.instruction``: "ids" (the RL rows: the target's and reference's ids) or "text" (the text row: the
+sentence embedding of the instruction by the experiment's frozen ``text_encoder``, PIP's; see
+film_pip/planners/grid_encoder.py). A text checkpoint records its encoder.
 A checkpoint folder holds ``planner_config.json`` (d3rlpy's own serialized config and film-pip's fields)
 and ``model.safetensors`` (the networks, fp16).
 """
@@ -28,8 +31,9 @@ from safetensors.torch import load_file, save_file
 
 from film_pip.config import TypedConfig
 from film_pip.grid import step_cell
-from film_pip.planners.base import Planner, required_checkpoint
-from film_pip.planners.grid_encoder import GridIdEncoderFactory, grid_observation, nearest_move
+from film_pip.planners.base import CheckpointMismatchError, Planner, required_checkpoint
+from film_pip.planners.grid_encoder import GridIdEncoderFactory, GridObservation, nearest_move
+from film_pip.text_encoders import build_text_encoder
 from film_pip.types import AGENT, Plan, PlanRequest
 
 SIZES = {
@@ -46,17 +50,29 @@ class OfflineRLConfig(TypedConfig):
     tau: float = Field(0.001, gt=0, le=1, description="target network update rate (DiscreteCQL: every "
                        "round(1 / tau) steps, its hard update)")
     step_reward: float = Field(-0.01, description="the reward of a move that does not enter the target")
+    instruction: Literal["ids", "text"] = Field("ids", description="the instruction as the named objects' ids, "
+                                                "or as the frozen text encoder's sentence embedding")
     device: str = "cpu"
 
 
-def _encoder(size: str, vocabulary: list[str]) -> GridIdEncoderFactory:
+def text_extras(config: Any, text_encoder: Any) -> dict:
+    """What the text row adds to a run and its checkpoint: the text encoder's spec and its width ({} for
+    the ids)."""
+    if getattr(config, "instruction", "ids") != "text":
+        return {}
+    encoder = build_text_encoder(text_encoder)
+    return {"text_encoder": encoder.spec(), "text_dim": encoder.label_dim}
+
+
+def _encoder(size: str, vocabulary: list[str], text_dim: int = 0) -> GridIdEncoderFactory:
     agent = vocabulary.index(AGENT) + 1 if AGENT in vocabulary else 0
-    return GridIdEncoderFactory(vocabulary_size=len(vocabulary), agent_id=agent, **SIZES[size])
+    return GridIdEncoderFactory(vocabulary_size=len(vocabulary), agent_id=agent, text_dim=text_dim, **SIZES[size])
 
 
-def _actor_critic(config: OfflineRLConfig, vocabulary: list[str], batch_size: int, learning_rate: float) -> dict:
+def _actor_critic(config: OfflineRLConfig, vocabulary: list[str], batch_size: int, learning_rate: float,
+                  text_dim: int = 0) -> dict:
     """What d3rlpy's continuous actor-critic algorithms (TD3+BC, IQL) share here: one grid encoder each."""
-    enc = _encoder(config.size, vocabulary)
+    enc = _encoder(config.size, vocabulary, text_dim)
     return {"batch_size": batch_size, "actor_learning_rate": learning_rate, "critic_learning_rate": learning_rate,
             "gamma": config.gamma, "tau": config.tau, "actor_encoder_factory": enc, "critic_encoder_factory": enc}
 
@@ -86,17 +102,26 @@ class OfflineRLPlanner(Planner):
     capability: ClassVar[str] = "expert_rollouts"  # what the world must offer for film-pip train
 
     def __init__(self, config: OfflineRLConfig, algo: Any | None = None, vocabulary: list[str] | None = None,
-                 **_: object):
+                 text_encoder: dict | None = None, **_: object):
         super().__init__(config)
+        source = "the run's"
         if algo is None:
-            algo, vocabulary = load_algorithm(required_checkpoint(config, "baseline"), config.device)
+            path = required_checkpoint(config, "baseline")
+            algo, vocabulary = load_algorithm(path, config.device)
+            text_encoder = json.loads((path / "planner_config.json").read_text()).get("text_encoder")
+            source = str(path)
+        reads = "text" if text_encoder else "ids"
+        if reads != config.instruction:
+            raise CheckpointMismatchError(f"{source} checkpoint reads the instruction as {reads}; "
+                             f"planner.instruction={config.instruction} does not match it")
         self.algo, self.vocabulary = algo, list(vocabulary or [])
+        self.observe = GridObservation(self.vocabulary, build_text_encoder(text_encoder) if text_encoder else None)
 
     @classmethod
     @abstractmethod
     def algorithm_config(cls, config: OfflineRLConfig, vocabulary: list[str], batch_size: int,
-                         learning_rate: float) -> Any:
-        """The d3rlpy algorithm's config (``.create(device)`` builds it)."""
+                         learning_rate: float, text_dim: int = 0, **extras: Any) -> Any:
+        """The d3rlpy algorithm's config (``.create(device)`` builds it); ``text_dim`` for the text row."""
 
     @classmethod
     def world_extras(cls, world: Any) -> dict:
@@ -108,8 +133,7 @@ class OfflineRLPlanner(Planner):
 
     def plan_batch(self, requests: list[PlanRequest]) -> list[Plan]:
         started = time.perf_counter()
-        obs = np.stack([grid_observation(r, self.vocabulary) for r in requests])
-        out = self.algo.predict(obs)
+        out = self.algo.predict(self.observe.batch(requests))
         moves = nearest_move(out) if self.continuous else np.asarray(out, dtype=np.int64)
         return self._move_plans(requests, moves.tolist(), (time.perf_counter() - started) / max(1, len(requests)))
 
@@ -138,8 +162,8 @@ class BCPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
-        return discrete_bc_config(batch_size, learning_rate, config.beta, _encoder(config.size, vocabulary))
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate, text_dim=0, **_):
+        return discrete_bc_config(batch_size, learning_rate, config.beta, _encoder(config.size, vocabulary, text_dim))
 
 
 class CQLPlanner(OfflineRLPlanner):
@@ -150,8 +174,8 @@ class CQLPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
-        return discrete_cql_config(config, batch_size, learning_rate, _encoder(config.size, vocabulary))
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate, text_dim=0, **_):
+        return discrete_cql_config(config, batch_size, learning_rate, _encoder(config.size, vocabulary, text_dim))
 
 
 class TD3PlusBCPlanner(OfflineRLPlanner):
@@ -164,10 +188,11 @@ class TD3PlusBCPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate, text_dim=0, **_):
         from d3rlpy.algos import TD3PlusBCConfig
 
-        return TD3PlusBCConfig(alpha=config.alpha, **_actor_critic(config, vocabulary, batch_size, learning_rate))
+        return TD3PlusBCConfig(alpha=config.alpha,
+                               **_actor_critic(config, vocabulary, batch_size, learning_rate, text_dim))
 
 
 class IQLPlanner(OfflineRLPlanner):
@@ -181,10 +206,10 @@ class IQLPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate, text_dim=0, **_):
         from d3rlpy.algos import IQLConfig
 
-        common = _actor_critic(config, vocabulary, batch_size, learning_rate)
+        common = _actor_critic(config, vocabulary, batch_size, learning_rate, text_dim)
         return IQLConfig(expectile=config.expectile, weight_temp=config.weight_temp,
                          value_encoder_factory=common["critic_encoder_factory"], **common)
 
@@ -205,11 +230,12 @@ class DTPlanner(OfflineRLPlanner):
     config_class = Config
 
     @classmethod
-    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate):
+    def algorithm_config(cls, config, vocabulary, batch_size, learning_rate, text_dim=0, **_):
         from d3rlpy.algos import DiscreteDecisionTransformerConfig
 
         return DiscreteDecisionTransformerConfig(
-            batch_size=batch_size, learning_rate=learning_rate, encoder_factory=_encoder(config.size, vocabulary),
+            batch_size=batch_size, learning_rate=learning_rate,
+            encoder_factory=_encoder(config.size, vocabulary, text_dim),
             context_size=config.context_size, num_layers=config.num_layers, num_heads=config.num_heads,
             max_timestep=config.max_timestep)
 
@@ -223,7 +249,7 @@ class DTPlanner(OfflineRLPlanner):
             wrapper = previous or self.algo.as_stateful_wrapper(self.config.target_return,
                                                                 GreedyTransformerActionSampler())
             reward = 0.0 if previous is None else self.config.step_reward
-            moves.append(int(wrapper.predict(grid_observation(request, self.vocabulary), reward)))
+            moves.append(int(wrapper.predict(self.observe(request), reward)))
             memories.append(wrapper)
         plans = self._move_plans(requests, moves, (time.perf_counter() - started) / max(1, len(requests)))
         for plan, memory in zip(plans, memories):
