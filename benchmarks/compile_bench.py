@@ -121,6 +121,16 @@ for _seed in (1, 2):
     ROWS[f"DT (strong), seed {_seed}"] = {"config": "configs/dt-{setting}.yaml", "overrides": [
         f"planner.checkpoint=runs/dt-{{setting}}-seed{_seed}/final"]}
 
+# the text row (issue 33): the strong BC told the instruction as the frozen MiniLM's sentence embedding
+# (planner.instruction=text), trained into runs/bc-<setting>-text; on the held-out phrasings beside the ids
+# BC on the same episodes, which reads no words
+_TEXT = ["planner.instruction=text", "planner.checkpoint=runs/bc-{setting}-text/final"]
+ROWS["BC (strong), text"] = {"config": "configs/bc-{setting}.yaml", "overrides": _TEXT}
+ROWS["BC (strong), text, held-out phrasings"] = {"config": "configs/bc-{setting}.yaml", "overrides": _TEXT,
+                                                 "phrasings": "heldout"}
+ROWS["BC (strong), held-out phrasings"] = {"config": "configs/bc-{setting}.yaml", "overrides": [],
+                                           "phrasings": "heldout"}
+
 
 def table2(args) -> None:
     config = f"configs/compile-{args.setting}.yaml"
@@ -129,9 +139,11 @@ def table2(args) -> None:
     for name, row in ROWS.items():
         if args.rows and name not in args.rows:
             continue
-        row_config, overrides = config, row
+        row_config, overrides, row_eps = config, row, eps
         if isinstance(row, dict):  # a baseline with its own config
             row_config, overrides = row["config"].format(setting=args.setting), row["overrides"]
+            if row.get("phrasings", "canonical") != "canonical":
+                row_eps = episode_file(args.setting, args.n, row["phrasings"])
         overrides = [o.format(setting=args.setting) for o in overrides]
         ckpt = next((o.split("=", 1)[1] for o in overrides if o.startswith("planner.checkpoint=")), None)
         if ckpt is None and isinstance(row, dict):
@@ -141,7 +153,7 @@ def table2(args) -> None:
             continue
         tag = f"{args.setting}-" + name.replace(" ", "").replace("-", "minus").replace("+", "").replace(
             "(", "-").replace(")", "").replace(",", "-").lower()
-        rows[name] = run_row(row_config, overrides + args.overrides, eps, tag)
+        rows[name] = run_row(row_config, overrides + args.overrides, row_eps, tag)
     if not args.rows or "heldout" in args.rows:
         held = episode_file(args.setting, args.n, "heldout")
         rows["PIP (held-out phrasings)"] = run_row(config, args.overrides, held, f"{args.setting}-pip-heldout")

@@ -78,7 +78,8 @@ def _trained(r: dict) -> str:
 
 def baseline_margin(rows: dict) -> list[str]:
     """PIP's margin over the best Table 2 baseline measured, in executed SR and path F1, said plainly."""
-    base = {n: r for n, r in rows.items() if n.split(" (")[0] in BASELINE_LABELS}
+    # the margin is taken on the reported episodes; the held-out phrasings' rows play other episodes
+    base = {n: r for n, r in rows.items() if n.split(" (")[0] in BASELINE_LABELS and "held-out" not in n}
     if "PIP" not in rows or not base:
         return []
     pip = rows["PIP"]
@@ -97,7 +98,21 @@ def baseline_margin(rows: dict) -> list[str]:
             "commands below); the step budgets and sizes were fixed before any reported episode was played, the "
             "learning curves ran on 128 episodes of seed 10001, never reported. TD3+BC and IQL act in a 2-D "
             "continuous direction, decoded to the nearest of the four moves. Refused moves: a policy's move into "
-            "a known obstacle, refused by the runner; it ends the episode (unsuccessful)."]
+            "a known obstacle, refused by the runner; it ends the episode (unsuccessful)."] + language_rows(rows)
+
+
+def language_rows(rows: dict) -> list[str]:
+    """The text row said plainly: what language costs a baseline that reads it through PIP's frozen encoder."""
+    names = ["PIP (held-out phrasings)", "BC (strong), text, held-out phrasings", "BC (strong), held-out phrasings"]
+    if "BC (strong), text" not in rows or not all(n in rows for n in names):
+        return []
+    sr = {n: rows[n]["executed_sr"] for n in ["PIP", "BC (strong), text", "BC (strong)", *names]}
+    return ["", "The text row: the strong BC given the instruction as the sentence embedding of PIP's frozen "
+            "MiniLM (`planner.instruction=text`) instead of the named objects' ids, trained on the same "
+            f"states and phrasings. Executed SR on these episodes: BC text {sr['BC (strong), text']:.1f}, BC ids "
+            f"{sr['BC (strong)']:.1f}, PIP {sr['PIP']:.1f}; on the held-out phrasings (other episodes, phrasings "
+            f"never trained on): BC text {sr[names[1]]:.1f}, BC ids (reads no words) {sr[names[2]]:.1f}, PIP "
+            f"{sr[names[0]]:.1f}."]
 
 
 def commands(rows: dict) -> list[str]:

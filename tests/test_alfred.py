@@ -424,3 +424,24 @@ def test_films_look_around_is_three_steps_ending_in_a_left_turn():
     task, _ = world.play(FILMExact(), world.example_episodes(2)[1])
     assert set(task.actions) <= {"MoveAhead", "RotateLeft", "RotateRight", "LookDown", "LookUp", "Stop"}
     assert len(task.poses) == len(task.actions) + 1
+
+
+def test_extra_states_come_only_from_episodes_whose_target_has_several_instances():
+    from collections import Counter
+
+    from adapters.alfred.training import instruction_text, train_episodes, training_set
+    from adapters.alfred.world import AlfredNavWorld, AlfredNavWorldConfig
+    from film_pip.config import DataConfig
+
+    data = DataConfig(episodes=24, seed=3, states_per_episode=1)
+    world = AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0))
+    several = {instruction_text(ep): sum(t == ep.target.type for t, _ in scene.objects) > 1
+               for ep, scene in train_episodes(world, data, print)}
+    assert any(several.values()) and not all(several.values())  # the fixture holds both kinds
+    count = lambda ds: Counter(ds.instructions[i] for i in ds.instruction_ids)  # noqa: E731
+    plain = count(training_set(world, data, progress=False))
+    more = count(training_set(AlfredNavWorld(AlfredNavWorldConfig(train_full_fraction=1.0,
+                                                                  train_multi_instance_states=4)),
+                              data, progress=False))
+    for text, multi in several.items():
+        assert (more[text] > plain[text]) if multi else (more[text] == plain[text]), text

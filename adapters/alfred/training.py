@@ -87,7 +87,9 @@ def training_set(world, data, log: Callable[[str], None] = print, progress: bool
         cells = [scene.frame.cell(p.ix, p.iz) for p in poses]
         if not all(scene.frame.inside(x) for x in cells):
             continue
-        picks = {0} | {int(k) for k in rng.integers(0, len(poses), size=max(0, data.states_per_episode - 1))}
+        several = sum(t == ep.target.type for t, _ in scene.objects) > 1
+        extra = c.train_multi_instance_states if several else 0
+        picks = {0} | {int(k) for k in rng.integers(0, len(poses), size=max(0, data.states_per_episode - 1 + extra))}
         start_heading = scene.frame.film_o(ep.start_pose.rotation)
         text = instruction_text(ep, c.next_step_instruction)
         for k, action in enumerate(ep.expert_actions + ["Stop"]):

@@ -55,6 +55,9 @@ class AlfredNavWorldConfig(TypedConfig):
                              "object itself (object); saved with the checkpoint, psi reads it")
     train_full_fraction: float = Field(0.25, ge=0, le=1, description="training: share of episodes seen under full "
                                        "observability, so that one checkpoint serves both settings")
+    train_multi_instance_states: int = Field(
+        0, ge=0, description="training: extra states drawn from each episode whose target's type has several "
+                             "instances in the scene (the instance choice is where the full-map runs fail)")
     canvas_frame: Literal["map", "agent", "instruction"] = Field(
         "map", description="training: canvases as the map lies (map), or turned so that the agent faces up "
                            "as it does now (agent) or as it did when the instruction was given (instruction), "
