@@ -49,6 +49,12 @@ ROWS = {
     # train.output_dir=runs/alfred-nav-next
     "PIP, next step (rejected)": ("configs/alfred-nav-pip.yaml", [
         "world.next_step_instruction=true", "text_encoder.max_length=80", "planner.checkpoint=runs/alfred-nav-next/final"]),
+    # rejected on the holdout and valid_seen (benchmarks/NOTES.md): the shipped checkpoint fine-tuned 300 steps
+    # on states that oversample targets with several instances:
+    # film-pip train configs/alfred-nav-pip.yaml world.train_multi_instance_states=6
+    # train.init_from=builtin:alfred-nav train.max_steps=300 train.learning_rate=0.0003 train.warmup_steps=20
+    # train.eval_every=0 data.seed=2 data.episodes=4000 train.output_dir=runs/alfred-nav-multi
+    "PIP, multi-instance states (rejected)": ("configs/alfred-nav-pip.yaml", ["planner.checkpoint=runs/alfred-nav-multi/final"]),
     "expert": ("configs/alfred-nav-fmm.yaml", ["planner.type=expert"]),
 }
 

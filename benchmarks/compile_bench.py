@@ -76,6 +76,7 @@ def run_row(config: str, overrides: list[str], episodes: Path, tag: str) -> dict
     summary = world.evaluate(planner, world.read(episodes), cfg.onthefly, batch_size=cfg.eval.batch_size,
                              output=out, progress=True)
     summary["wall_seconds"] = round(time.perf_counter() - started, 1)
+    summary["machine"] = machine()  # rows of one table come from several sessions' machines
     if cfg.planner.type in BASELINES.values():  # its training: steps, time, transitions (from the checkpoint)
         ckpt = cfg.planner.checkpoint
         folder = checkpoint_folder(ckpt if ckpt.startswith("builtin:") or Path(ckpt).is_absolute() else
@@ -130,6 +131,11 @@ ROWS["BC (strong), text, held-out phrasings"] = {"config": "configs/bc-{setting}
                                                  "phrasings": "heldout"}
 ROWS["BC (strong), held-out phrasings"] = {"config": "configs/bc-{setting}.yaml", "overrides": [],
                                            "phrasings": "heldout"}
+# a second draw of each (train.seed=1), to tell the text row's lead over the ids from the spread of draws
+ROWS["BC (strong), seed 1"] = {"config": "configs/bc-{setting}.yaml",
+                               "overrides": ["planner.checkpoint=runs/bc-{setting}-seed1/final"]}
+ROWS["BC (strong), text, seed 1"] = {"config": "configs/bc-{setting}.yaml", "overrides": [
+    "planner.instruction=text", "planner.checkpoint=runs/bc-{setting}-text-seed1/final"]}
 
 
 def table2(args) -> None:

@@ -87,8 +87,11 @@ def baseline_margin(rows: dict) -> list[str]:
     best_f1 = max(base, key=lambda n: base[n]["path_f1"])
     d_sr = pip["executed_sr"] - base[best_sr]["executed_sr"]
     d_f1 = pip["path_f1"] - base[best_f1]["path_f1"]
-    verdict = ("a baseline matches PIP" if abs(d_sr) <= 1.0 else
-               "PIP is ahead" if d_sr > 0 else "a baseline is ahead of PIP")
+    def said(d: float, metric: str) -> str:
+        return (f"a baseline matches PIP in {metric}" if abs(d) <= 1.0 else
+                f"PIP is ahead in {metric}" if d > 0 else f"a baseline is ahead of PIP in {metric}")
+
+    verdict = f"{said(d_sr, 'SR')}, {said(d_f1, 'path F1')}"
     return ["", f"PIP's margin over the best of the {len(base)} baseline rows measured here: "
             f"**{d_sr:+.1f} pp executed SR** (PIP {pip['executed_sr']:.1f} against {best_sr} "
             f"{base[best_sr]['executed_sr']:.1f}) and **{d_f1:+.1f} path F1** (PIP {pip['path_f1']:.1f} against "
@@ -112,7 +115,18 @@ def language_rows(rows: dict) -> list[str]:
             f"states and phrasings. Executed SR on these episodes: BC text {sr['BC (strong), text']:.1f}, BC ids "
             f"{sr['BC (strong)']:.1f}, PIP {sr['PIP']:.1f}; on the held-out phrasings (other episodes, phrasings "
             f"never trained on): BC text {sr[names[1]]:.1f}, BC ids (reads no words) {sr[names[2]]:.1f}, PIP "
-            f"{sr[names[0]]:.1f}."]
+            f"{sr[names[0]]:.1f}."] + seed_rows(rows)
+
+
+def seed_rows(rows: dict) -> list[str]:
+    """The second draw of each BC, where it was measured: the text row's lead against the spread of draws."""
+    pairs = [("BC (strong), text, seed 1", "BC (strong), text"), ("BC (strong), seed 1", "BC (strong)")]
+    found = [(a, b) for a, b in pairs if a in rows]
+    if not found:
+        return []
+    said = "; ".join(f"{b} {rows[b]['executed_sr']:.1f} (seed 0) and {rows[a]['executed_sr']:.1f} (seed 1)"
+                     for a, b in found)
+    return [f"Two draws (`train.seed=1`, the same config): {said}."]
 
 
 def commands(rows: dict) -> list[str]:
@@ -165,6 +179,9 @@ ALFRED_CHOSEN = {
                                           "valid_seen t20 -6.0 pp, full observability; NOTES)",
     "PIP, next step (rejected)": "nothing to report: rejected on the holdout t60 sample (PIP's recipe and steps, "
                                  "reading the next step too)",
+    "PIP, multi-instance states (rejected)": "nothing to report: the shipped checkpoint fine-tuned 300 steps on "
+                                             "oversampled multi-instance states, rejected on holdout t60 (-0.3 pp) "
+                                             "and valid_seen t20 (-7.5 pp), full observability; NOTES",
     "PIP, without the hedge": "PIP before the hedge (the hedge was chosen on the holdout)",
     "PIP, frontier search": "nothing: PIP with the slot's frontier search while the object is unseen",
     "PIP, room prior": "the prior's table from train-split floor plans other than the holdout ones; kept or not on "
