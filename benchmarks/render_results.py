@@ -101,7 +101,27 @@ def baseline_margin(rows: dict) -> list[str]:
             "commands below); the step budgets and sizes were fixed before any reported episode was played, the "
             "learning curves ran on 128 episodes of seed 10001, never reported. TD3+BC and IQL act in a 2-D "
             "continuous direction, decoded to the nearest of the four moves. Refused moves: a policy's move into "
-            "a known obstacle, refused by the runner; it ends the episode (unsuccessful)."] + language_rows(rows)
+            "a known obstacle, refused by the runner; it ends the episode (unsuccessful)."] + alone_timings() + \
+        language_rows(rows)
+
+
+# the shipped runs whose listed minutes passed 30 ran beside other jobs; each config was timed again alone
+ALONE = {"dt-mo1g-timing": "DT (strong), MO1G", "iql-p-mo2g-timing": "IQL (strong), P-MO2G"}
+
+
+def alone_timings() -> list[str]:
+    said = []
+    for log, row in ALONE.items():
+        path = RESULTS / "train-logs" / f"{log}.jsonl"
+        if path.is_file():
+            last = [json.loads(line) for line in path.read_text().splitlines() if '"step"' in line][-1]
+            step = last.get("step") or last["eval"]["step"]
+            wall = last.get("wall_seconds") or last["eval"]["wall_seconds"]
+            said.append(f"{row} {step} steps in {wall / 60:.1f} min (`{path.relative_to(ROOT)}`)")
+    if not said:
+        return []
+    return ["", "Rows whose training minutes below pass 30 were trained beside other jobs on the 2 cores; the same "
+            "configs timed alone: " + "; ".join(said) + "."]
 
 
 def language_rows(rows: dict) -> list[str]:
