@@ -60,23 +60,24 @@ def test_the_strong_encoder_reads_the_words(minilm_encoder):
     assert out_a.shape == (1, 16) and not torch.allclose(out_a, out_b)
 
 
-def test_the_text_row_trains_and_plans_through_the_slot(tmp_path):
-    cfg = _cfg(tmp_path, "bc", **{"planner.instruction": "text", "train.max_steps": 20, "train.eval_every": 10})
+@pytest.mark.parametrize("kind", ["bc", "iql", "dt"])  # a discrete policy, an actor-critic, a transformer
+def test_the_text_row_trains_and_plans_through_the_slot(tmp_path, kind):
+    cfg = _cfg(tmp_path, kind, **{"planner.instruction": "text", "train.max_steps": 20, "train.eval_every": 10})
     final = train(cfg, progress=False, log=lambda _: None)
     meta = json.loads((final / "planner_config.json").read_text())
     assert meta["text_encoder"]["type"] == "minilm" and meta["text_dim"] == 384
-    shape = load_dataset(tmp_path / "bc" / "dataset.h5").dataset_info.observation_signature.shape
+    shape = load_dataset(tmp_path / kind / "dataset.h5").dataset_info.observation_signature.shape
     assert [tuple(s) for s in shape] == [(1, 16, 16), (384,)]
-    log = [json.loads(line) for line in (tmp_path / "bc" / "log.jsonl").read_text().splitlines()]
+    log = [json.loads(line) for line in (tmp_path / kind / "log.jsonl").read_text().splitlines()]
     assert [r["eval"]["step"] for r in log if "eval" in r] == [10, 20]
-    planner = build_planner({"type": "bc", "checkpoint": str(final), "size": "paper", "instruction": "text"})
+    planner = build_planner({"type": kind, "checkpoint": str(final), "size": "paper", "instruction": "text"})
     world = CompileWorld(cfg.world)
     episodes = world.generate(4, 77, "heldout")
     summary = evaluate(planner, episodes, OnTheFlyConfig(replan_every=1, retries=0), batch_size=4,
                        progress=False, make_task=world.make_task)
     assert summary["episodes"] == 4
     request = CompileTask(episodes[0]).plan_request()
-    again = build_planner({"type": "bc", "checkpoint": str(final), "size": "paper", "instruction": "text"})
+    again = build_planner({"type": kind, "checkpoint": str(final), "size": "paper", "instruction": "text"})
     assert again.plan(request).actions == planner.plan(request).actions and len(planner.plan(request).actions) == 1
 
 
