@@ -38,31 +38,26 @@ def _metrics_adapter(store: dict):
     return KeepFactory()
 
 
-def _export(cfg: ExperimentConfig, world: Any, planner_cls: type, log: Callable, extras: dict):
-    """The world's expert data as d3rlpy's ``MDPDataset``: the grid moves (for the text row, with the
-    instruction's sentence embedding), or the planner's own export (the pick-and-place baselines)."""
+def _export(cfg: ExperimentConfig, world: Any, planner_cls: type, log: Callable, observe: Any):
+    """The world's expert data as d3rlpy's ``MDPDataset``: the grid moves as ``observe`` sees them (for the
+    text row, with the instruction's sentence embedding), or the planner's own export (pick-and-place)."""
     if planner_cls.capability == "expert_rollouts":
-        from film_pip.planners.grid_encoder import GridObservation
-        from film_pip.text_encoders import build_text_encoder
-
-        text = extras.get("text_encoder")
-        observe = GridObservation(world.vocabulary(), build_text_encoder(text) if text else None)
         return expert_dataset(world.expert_rollouts(cfg.data, log=log), world.vocabulary(),
                               continuous=planner_cls.continuous, step_reward=cfg.planner.step_reward,
                               observe=observe)
     return planner_cls.export(world, cfg, log)
 
 
-def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, log: Callable, extras: dict):
+def _dataset(cfg: ExperimentConfig, world: Any, planner_cls: type, out: Path, log: Callable, observe: Any):
     fields = {"world": cfg.world.model_dump(mode="json"), "data": cfg.data.model_dump(mode="json"),
               "continuous": planner_cls.continuous, "step_reward": cfg.planner.step_reward}
     if planner_cls.capability != "expert_rollouts":  # another kind of data (the grid runs keep their key)
         fields["capability"] = planner_cls.capability
-    if extras.get("text_encoder"):  # the text row's observations (the ids runs keep their key)
-        fields["text_encoder"] = extras["text_encoder"]
+    if observe.text_encoder is not None:  # the text row's observations (the ids runs keep their key)
+        fields["text_encoder"] = observe.text_encoder.spec()
     key = json.dumps(fields, sort_keys=True)
     started = time.perf_counter()
-    dataset, built = cached(out / "dataset.h5", key, lambda: _export(cfg, world, planner_cls, log, extras),
+    dataset, built = cached(out / "dataset.h5", key, lambda: _export(cfg, world, planner_cls, log, observe),
                             save_dataset, load_dataset)
     if built:
         log(f"built {dataset.transition_count} transitions of {len(dataset.episodes)} expert rollouts in "
@@ -82,7 +77,7 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
     import d3rlpy
     import structlog
 
-    from film_pip.planners.offline_rl import networks, save_algorithm, text_extras
+    from film_pip.planners.offline_rl import networks, run_observation, save_algorithm
 
     # d3rlpy logs every fit's dataset and parameters at info level; the run's own log says what matters
     structlog.configure(wrapper_class=structlog.make_filtering_bound_logger(logging.WARNING))
@@ -95,8 +90,9 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
 
         torch.set_num_threads(tc.num_threads)
     vocabulary = world.vocabulary()
-    extras = {**planner_cls.world_extras(world), **text_extras(cfg.planner, cfg.text_encoder)}
-    dataset = _dataset(cfg, world, planner_cls, out, log, extras)
+    observe = run_observation(cfg.planner, cfg.text_encoder, vocabulary)
+    extras = {**planner_cls.world_extras(world), **observe.extras()}
+    dataset = _dataset(cfg, world, planner_cls, out, log, observe)
     d3rlpy.seed(tc.seed)
     algo = planner_cls.algorithm_config(cfg.planner, vocabulary, tc.batch_size, tc.learning_rate,
                                         **extras).create(device=cfg.planner.device)
@@ -125,7 +121,7 @@ def train_offline(cfg: ExperimentConfig, planner_cls: type, resume: bool = False
         with open(out / "log.jsonl", "a") as f:
             f.write(json.dumps({"step": step, **metrics, "wall_seconds": round(wall, 1)}) + "\n")
             if tc.eval_every:
-                planner = planner_cls(cfg.planner, algo=algo, vocabulary=vocabulary, **extras)
+                planner = planner_cls(cfg.planner, algo=algo, vocabulary=vocabulary, observe=observe, **extras)
                 curve = world.quick_eval(planner, tc.eval_episodes, seed=10_000 + cfg.data.seed, otf=cfg.onthefly)
                 f.write(json.dumps({"eval": {"step": step, "wall_seconds": round(wall, 1), **curve}}) + "\n")
                 log(f"step {step}: {curve}")

@@ -28,6 +28,7 @@ import torch
 
 with contextlib.redirect_stderr(io.StringIO()):  # d3rlpy imports the old gym, whose import prints a notice
     import d3rlpy  # noqa: F401
+from d3rlpy.dataset import is_tuple_shape
 from d3rlpy.models.encoders import EncoderFactory, register_encoder_factory
 from d3rlpy.models.torch import Encoder, EncoderWithAction
 from torch import nn
@@ -71,6 +72,12 @@ class GridObservation:
     @property
     def text_dim(self) -> int:
         return self.text_encoder.label_dim if self.text_encoder is not None else 0
+
+    def extras(self) -> dict:
+        """What a run and its checkpoint record of the text row: the encoder's spec and width ({} for ids)."""
+        if self.text_encoder is None:
+            return {}
+        return {"text_encoder": self.text_encoder.spec(), "text_dim": self.text_dim}
 
     def __call__(self, request: PlanRequest) -> np.ndarray | list[np.ndarray]:
         grid = grid_observation(request, self.vocabulary)
@@ -127,22 +134,20 @@ class _GridTrunk(nn.Module):
         self.fc = _mlp([(8 if neighbour_scores else width * h * w) + extra_inputs, *fc])
 
     def grid_features(self, x: torch.Tensor | list[torch.Tensor]) -> torch.Tensor:
+        ids = (x[0] if self.text_dim else x).long()
+        cells = self.labels(ids[:, 0])
         if self.text_dim:
-            ids = x[0].long()
-            cells = self.labels(ids[:, 0])
             h, w = ids.shape[-2:]
             target, reference, direction = (
                 g[:, None, None].expand(-1, h, w, -1) for g in self.text_goal(x[1].float()).chunk(3, -1))
         else:
-            ids = x.long()
-            cells = self.labels(ids[:, 0])
             target = self.labels(ids[:, 1])
             reference = self.labels(ids[:, 2])
             direction = self.directions(ids[:, 3].clamp(max=len(COMPASS)))
         parts = [cells, target, reference, direction]
         if self.target_match and self.text_dim:  # the products, and their sums for the exact matches
-            parts += [cells * target, cells * reference, (cells * target).sum(-1, keepdim=True),
-                      (cells * reference).sum(-1, keepdim=True)]
+            on_target, on_reference = cells * target, cells * reference
+            parts += [on_target, on_reference, on_target.sum(-1, keepdim=True), on_reference.sum(-1, keepdim=True)]
         elif self.target_match:  # where the named objects are: products of the rows, and exact matches
             parts += [cells * target, cells * reference, (ids[:, 0] == ids[:, 1]).unsqueeze(-1).float(),
                       ((ids[:, 0] == ids[:, 2]) & (ids[:, 2] > 0)).unsqueeze(-1).float()]
@@ -225,7 +230,7 @@ class GridIdEncoderFactory(EncoderFactory):
 
 def _shape(observation_shape) -> tuple:
     """d3rlpy's observation shape as a tuple, or for the text row's pair a tuple of two."""
-    if observation_shape and isinstance(observation_shape[0], (list, tuple)):
+    if is_tuple_shape(observation_shape):
         return tuple(tuple(s) for s in observation_shape)
     return tuple(observation_shape)
 

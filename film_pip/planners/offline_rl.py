@@ -55,13 +55,11 @@ class OfflineRLConfig(TypedConfig):
     device: str = "cpu"
 
 
-def text_extras(config: Any, text_encoder: Any) -> dict:
-    """What the text row adds to a run and its checkpoint: the text encoder's spec and its width ({} for
-    the ids)."""
-    if getattr(config, "instruction", "ids") != "text":
-        return {}
-    encoder = build_text_encoder(text_encoder)
-    return {"text_encoder": encoder.spec(), "text_dim": encoder.label_dim}
+def run_observation(config: Any, text_encoder: Any, vocabulary: list[str]) -> GridObservation:
+    """A training run's observation: with ``planner.instruction: text``, its text encoder built once (the
+    export, the learning curve's planners and the checkpoint's record share it)."""
+    text = getattr(config, "instruction", "ids") == "text"
+    return GridObservation(vocabulary, build_text_encoder(text_encoder) if text else None)
 
 
 def _encoder(size: str, vocabulary: list[str], text_dim: int = 0) -> GridIdEncoderFactory:
@@ -102,20 +100,21 @@ class OfflineRLPlanner(Planner):
     capability: ClassVar[str] = "expert_rollouts"  # what the world must offer for film-pip train
 
     def __init__(self, config: OfflineRLConfig, algo: Any | None = None, vocabulary: list[str] | None = None,
-                 text_encoder: dict | None = None, **_: object):
+                 observe: GridObservation | None = None, **_: object):
         super().__init__(config)
         source = "the run's"
         if algo is None:
             path = required_checkpoint(config, "baseline")
             algo, vocabulary = load_algorithm(path, config.device)
-            text_encoder = json.loads((path / "planner_config.json").read_text()).get("text_encoder")
+            spec = json.loads((path / "planner_config.json").read_text()).get("text_encoder")
+            observe = GridObservation(vocabulary, build_text_encoder(spec) if spec else None)
             source = str(path)
-        reads = "text" if text_encoder else "ids"
+        self.algo, self.vocabulary = algo, list(vocabulary or [])
+        self.observe = observe or GridObservation(self.vocabulary)
+        reads = "text" if self.observe.text_encoder is not None else "ids"
         if reads != config.instruction:
             raise CheckpointMismatchError(f"{source} checkpoint reads the instruction as {reads}; "
-                             f"planner.instruction={config.instruction} does not match it")
-        self.algo, self.vocabulary = algo, list(vocabulary or [])
-        self.observe = GridObservation(self.vocabulary, build_text_encoder(text_encoder) if text_encoder else None)
+                                          f"planner.instruction={config.instruction} does not match it")
 
     @classmethod
     @abstractmethod
