@@ -55,6 +55,9 @@ ROWS = {
     # train.init_from=builtin:alfred-nav train.max_steps=300 train.learning_rate=0.0003 train.warmup_steps=20
     # train.eval_every=0 data.seed=2 data.episodes=4000 train.output_dir=runs/alfred-nav-multi
     "PIP, multi-instance states (rejected)": ("configs/alfred-nav-pip.yaml", ["planner.checkpoint=runs/alfred-nav-multi/final"]),
+    # the instance ranker learnt on the train split picks which of several instances the last leg goes for
+    # (adapters/film/instance_ranker.py; trained by python -m adapters.alfred.ranker_training)
+    "PIP + instance ranker": ("configs/alfred-nav-pip.yaml", ["world.arrival.instance_ranker=builtin:alfred-train"]),
     "expert": ("configs/alfred-nav-fmm.yaml", ["planner.type=expert"]),
 }
 

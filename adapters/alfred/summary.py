@@ -33,6 +33,8 @@ def summarize(results: Path, metrics: Path) -> dict:
         "task_sr": 100.0 * task_sr, "gc": 100.0 * gc, "plw_gc": 100.0 * plw_gc,
         "collisions": sum(r["collisions"] for r in res.values()),
         "psi_repairs": int(sum(m.get("repairs", 0) for m in side.values())),
+        **({"ranker_overrides": int(sum(m.get("ranker_overrides", 0) for m in side.values()))}
+           if any("ranker_overrides" in m for m in side.values()) else {}),
         **({"collisions_known": sum(m["collisions_known"] for m in side.values() if "collisions_known" in m)}
            if any("collisions_known" in m for m in side.values()) else {}),
         "steps_mean": steps / n, "replans_mean": mean("replans"), "denoiser_calls_mean": mean("denoiser_calls"),

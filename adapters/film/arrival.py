@@ -15,6 +15,10 @@ A plan made once the object is on the map is not walked at all by default
 shortest way to the pose. The painted route adds nothing once the object is mapped, and it wanders: walking it
 first took 1.6 times the expert's steps (median) on the valid_unseen episodes it solved.
 
+With several instances of the goal type on the map, a ranker learnt on ALFRED's train split may choose the
+first instead (``ArrivalConfig.instance_ranker``, ``adapters/film/instance_ranker.py``); PIP's own choices
+then stay as the hedged others.
+
 A plan that ends without the object in sight is a search: ``adapters/film/search.py``.
 """
 
@@ -61,6 +65,13 @@ class ArrivalConfig(StrictModel):
                            "that have the most types the step's words name within ground_radius_cells "
                            "(adapters/film/instance_grounding.py), so that PIP inpaints its path to them")
     ground_radius_cells: int = Field(4, ge=0, description="25 cm cells: how near a named type must be")
+    instance_ranker: str | None = Field(
+        None, description="with several instances of the goal type on the map, the instance ranker that may choose "
+                          "the one the last leg goes for (adapters/film/instance_ranker.py): builtin:NAME or a "
+                          "folder; null: PIP's goal channel alone chooses")
+    ranker_confidence: float = Field(
+        0.7, ge=0, le=1, description="the ranker's top probability from which its instance goes first; PIP's "
+                                     "choices stay as the hedged others")
 
 
 def chosen_instance(goal: np.ndarray, plan: Plan | None, agent: Cell) -> np.ndarray:

@@ -24,7 +24,7 @@ The backend is any registered planner:
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -35,8 +35,9 @@ from adapters.film.conventions import (MOVE_AHEAD, ROTATE_LEFT, STOP, face_headi
 from adapters.film.film_exact import FILMExact
 from adapters.film.fmm_backend import FILMFMM
 from adapters.film.geometry import FILM_CELLS
-from adapters.film.arrival import ArrivalConfig, stand_for, weighted_instances
+from adapters.film.arrival import ArrivalConfig, Instance, stand_for, weighted_instances
 from adapters.film.instance_grounding import named_instances
+from adapters.film.instance_ranker import goal_instances, load_ranker, put_first
 from adapters.film.search import SearchConfig, best_look, frontier_leg, load_prior
 from film_pip.grid import in_grid
 from film_pip.planners.base import Planner, build_planner
@@ -100,6 +101,9 @@ class EpisodeContext:
     categories: list[str] = field(default_factory=list)
     goal_type: str | None = None
     instruction_heading: float | None = None  # the heading at the episode's first step
+    step: str = ""  # the step's own description, and the next step's (the instance ranker reads them apart)
+    next_step: str = ""
+    start_cell: tuple[int, int] | None = None  # the canvas cell the episode began on
 
 
 @dataclass
@@ -161,12 +165,13 @@ class FILMPlanner:
         info = episode_info or {}
         step_text = " ".join(str(info.get(k, "")).strip() for k in ("instruction", "next_step")).strip()
         self.episode = EpisodeContext(instruction_of(info), step_text, list(info.get("categories", [])),
-                                      info.get("goal_type"))
+                                      info.get("goal_type"), step=str(info.get("instruction", "")).strip(),
+                                      next_step=str(info.get("next_step", "")).strip())
         self.route = RouteState()
         self.contact = ContactMap()
         self.searching = SearchState()
         self.arriving = ArrivalState()
-        self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0}
+        self.stats = {"replans": 0, "denoiser_calls": 0, "planning_seconds": 0.0, "repairs": 0, "ranker_overrides": 0}
         if self.film_native:
             self.backend.reset()
         else:
@@ -192,6 +197,7 @@ class FILMPlanner:
         (cell, heading) = pose_to_cell(planner_inputs["pose_pred"])
         if self.episode.instruction_heading is None:
             self.episode.instruction_heading = heading
+            self.episode.start_cell = (cell[0] // FILM_CELLS, cell[1] // FILM_CELLS)
         if self.film_native:
             action, _ = self.backend.act(planner_inputs, cell, heading)
         else:
@@ -262,6 +268,7 @@ class FILMPlanner:
             if turn is not None:
                 return turn
             instances = weighted_instances(pool_max(goal, FILM_CELLS), goal, self.route.plan, request.agent, FILM_CELLS)
+            instances = self._ranked(request, goal, instances)
             stand = stand_for(request.passable, request.agent, instances, heading, self.arrival.reach_m,
                               self.arrival.hedge_reach_m)
             if stand is not None:
@@ -275,6 +282,24 @@ class FILMPlanner:
             top = max(instances, key=lambda inst: inst.weight).mask
             return face_then_stop(goal & np.kron(top, np.ones((FILM_CELLS, FILM_CELLS), bool)), cell, heading)
         return self._search(request, cell, heading, ask_backend=True)
+
+    def _ranked(self, request: PlanRequest, goal: np.ndarray, instances: list[Instance]) -> list[Instance]:
+        """The instances with the ranker's first where it is sure of one (``ArrivalConfig.instance_ranker``),
+        read from where the episode began, as its step describes the walk; an override is counted."""
+        ep = self.episode
+        if self.arrival.instance_ranker is None or not ep.goal_type or ep.start_cell is None:
+            return instances
+        parts, n = goal_instances(goal)
+        if n < 2:
+            return instances
+        start = replace(request, agent=ep.start_cell, heading=int(round(ep.instruction_heading)) % 360)
+        p = load_ranker(self.arrival.instance_ranker).probabilities(start, ep.goal_type, parts, n, ep.step,
+                                                                   ep.next_step)
+        best = int(np.argmax(p))
+        if p[best] < self.arrival.ranker_confidence or (instances[0].mask & (parts == best + 1)).any():
+            return instances
+        self.stats["ranker_overrides"] += 1
+        return put_first(instances, parts == best + 1, goal, FILM_CELLS)
 
     def _search(self, request: PlanRequest, cell: tuple[int, int], heading: float, ask_backend: bool) -> int:
         """The goal object is unseen: look around, ask the backend for a new plan (``ask_backend``, up to
