@@ -133,6 +133,9 @@ ALFRED_CHOSEN = {
     "PIP, frontier search": "nothing: PIP with the slot's frontier search while the object is unseen",
     "PIP, room prior": "the prior's table from train-split floor plans other than the holdout ones; kept or not on "
                        "the holdout t20 sample (177 episodes)",
+    "PIP + instance ranker": "PIP's, and the ranker (of two trained on the train split without the holdout floor "
+                             "plans) and its confidence (0.5 to 0.9) on the mean full-observability SR of holdout "
+                             "t60 and valid_seen t20; checked there under partial observability before valid_unseen",
     "expert": "nothing",
 }
 
@@ -146,7 +149,8 @@ def _search_cells(r: dict) -> str:
 
 def alfred_table() -> list[str]:
     out = []
-    order = ["FILM (FMM, exact)", "FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP - g", "expert"]
+    order = ["FILM (FMM, exact)", "FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP + instance ranker", "PIP - g",
+             "expert"]
     files = sorted(RESULTS.glob("table1-alfred-t*.json"), key=lambda p: int(p.stem.rsplit("-t", 1)[1])
                    if p.stem.rsplit("-t", 1)[1].isdigit() else 10**9)
     for path in files:
