@@ -28,7 +28,7 @@ from diffusers.models.modeling_utils import ModelMixin
 from scipy import ndimage
 from torch import nn
 
-from adapters.film.arrival import Instance, fine_centre
+from adapters.film.arrival import CELL_M, Instance, fine_centre
 from adapters.film.conventions import humanize
 from adapters.film.geometry import FILM_CELLS
 from adapters.film.instance_grounding import EIGHT, is_named, text_words
@@ -38,7 +38,6 @@ from film_pip.types import PlanRequest
 from mapping.canvas import pool_max
 
 RANKERS_DIR = Path(__file__).resolve().parent / "rankers"
-CELL_M = 0.25
 UNREACHABLE_M = 15.0
 FEATURES = ("ahead_m", "left_m", "distance_m", "ahead_cos", "left_sin", "walk_m", "cells", "types_near",
             "named_near_step", "named_near_next", "walk_over_nearest_m", "is_nearest", "named_step_below_best",

@@ -97,13 +97,17 @@ class EpisodeContext:
     """What the slot was told at the episode's start, and the heading the instruction was given in."""
 
     instruction: str = ""
-    step_text: str = ""  # the step's own words and the next step's, without the task: what instances are told by
+    step: str = ""  # the step's own description, and the next step's (the instance ranker reads them apart)
+    next_step: str = ""
     categories: list[str] = field(default_factory=list)
     goal_type: str | None = None
     instruction_heading: float | None = None  # the heading at the episode's first step
-    step: str = ""  # the step's own description, and the next step's (the instance ranker reads them apart)
-    next_step: str = ""
     start_cell: tuple[int, int] | None = None  # the canvas cell the episode began on
+
+    @property
+    def step_text(self) -> str:
+        """The step's words and the next step's, without the task: what instances are told by."""
+        return " ".join((self.step, self.next_step)).strip()
 
 
 @dataclass
@@ -163,10 +167,9 @@ class FILMPlanner:
 
     def reset(self, episode_info: dict | None = None) -> None:
         info = episode_info or {}
-        step_text = " ".join(str(info.get(k, "")).strip() for k in ("instruction", "next_step")).strip()
-        self.episode = EpisodeContext(instruction_of(info), step_text, list(info.get("categories", [])),
-                                      info.get("goal_type"), step=str(info.get("instruction", "")).strip(),
-                                      next_step=str(info.get("next_step", "")).strip())
+        self.episode = EpisodeContext(instruction_of(info), str(info.get("instruction", "")).strip(),
+                                      str(info.get("next_step", "")).strip(), list(info.get("categories", [])),
+                                      info.get("goal_type"))
         self.route = RouteState()
         self.contact = ContactMap()
         self.searching = SearchState()
