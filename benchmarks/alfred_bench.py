@@ -58,6 +58,10 @@ ROWS = {
     # the instance ranker learnt on the train split picks which of several instances the last leg goes for
     # (adapters/film/instance_ranker.py; trained by python -m adapters.alfred.ranker_training)
     "PIP + instance ranker": ("configs/alfred-nav-pip.yaml", ["world.arrival.instance_ranker=builtin:alfred-train"]),
+    # the same ranker with 11 relation features (side of a named type, touching it, far/near, behind):
+    # python -m adapters.alfred.ranker_training --out adapters/film/rankers/alfred-relations
+    "PIP + instance ranker, relations": ("configs/alfred-nav-pip.yaml",
+                                         ["world.arrival.instance_ranker=builtin:alfred-relations"]),
     "expert": ("configs/alfred-nav-fmm.yaml", ["planner.type=expert"]),
 }
 

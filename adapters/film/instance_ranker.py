@@ -18,6 +18,7 @@ is the shipped one.
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from pathlib import Path
 
@@ -41,7 +42,16 @@ RANKERS_DIR = Path(__file__).resolve().parent / "rankers"
 UNREACHABLE_M = 15.0
 FEATURES = ("ahead_m", "left_m", "distance_m", "ahead_cos", "left_sin", "walk_m", "cells", "types_near",
             "named_near_step", "named_near_next", "walk_over_nearest_m", "is_nearest", "named_step_below_best",
-            "named_next_below_best", "log_instances")
+            "named_next_below_best", "log_instances",
+            # relations: appended so that a ranker trained on the first 15 (feature_dim) reads its own
+            "touching_step", "touching_next", "named_m_step", "named_m_next", "side_of_named_step",
+            "side_of_named_next", "side_among_step", "side_among_next", "far_among_step", "behind_step",
+            "turn_side_step")
+SIDE_OF = re.compile(r"\b(left|right)(?:[- ]hand)? (?:side )?of\b|\bthe (?:far |lower |upper |bottom |top |middle )*"
+                     r"(left|right)\b")
+FAR, NEAR = re.compile(r"\b(far|across|other side|opposite)\b"), re.compile(r"\b(closest|nearest|near|closer)\b")
+BEHIND, TURN = re.compile(r"\b(around|behind)\b"), re.compile(r"\b(left|right)\b")
+NAMED_FAR_M = 6.0
 
 
 def goal_instances(goal_fine: np.ndarray) -> tuple[np.ndarray, int]:
@@ -83,7 +93,53 @@ def candidate_features(request: PlanRequest, goal_type: str, parts: np.ndarray, 
     f = np.asarray(rows, np.float64)
     relative = np.stack([f[:, 5] - f[:, 5].min(), (np.argsort(np.argsort(f[:, 5], kind="stable")) == 0),
                          f[:, 8] - f[:, 8].max(), f[:, 9] - f[:, 9].max(), np.full(n, np.log(n))], 1)
-    return np.concatenate([f, relative], 1).astype(np.float32)
+    relations = relation_features(request, goal, parts, n, (step_text, next_text), f[:, 1], f[:, 5], f[:, 3], f[:, 4])
+    return np.concatenate([f, relative, relations], 1).astype(np.float32)
+
+
+def side_sign(text: str) -> float:
+    """+1 where ``text`` places something on the left ("left of the sink", "the far left cabinet"), -1 on
+    the right, 0 for neither or both."""
+    sides = [a or b for a, b in SIDE_OF.findall(text.lower())]
+    return float(np.sign(sides.count("left") - sides.count("right")))
+
+
+def relation_features(request: PlanRequest, goal: str, parts: np.ndarray, n: int, texts: tuple[str, str],
+                      left_m: np.ndarray, walk_m: np.ndarray, ahead_cos: np.ndarray, left_sin: np.ndarray) -> np.ndarray:
+    """(n, 11): for each sentence, whether a named type touches the instance and how far the nearest one
+    is; on which side of that one the instance stands for a viewer facing it from the floor (signed by
+    the side the sentence names); the instance's side and walk among the instances (signed by the
+    sentence's side and far/near words); and, from the step's opening, behind and the side it turns to."""
+    names, labels = request.label_names, request.labels
+    floor_to = ndimage.distance_transform_edt(~request.passable, return_distances=False, return_indices=True)
+    centres = [np.round(np.argwhere(parts == k + 1).mean(0)).astype(int) for k in range(n)]
+    touching, named_m, side_of, side_among = [], [], [], []
+    for text in texts:
+        words = text_words(text) - set(goal.split())
+        named = np.isin(labels, [k for k in np.unique(labels) if names[k] != goal and names[k] not in NOT_OBJECTS
+                                 and is_named(names[k], words)])
+        sign = side_sign(text)
+        if not named.any():
+            touching.append(np.zeros(n)), named_m.append(np.full(n, NAMED_FAR_M)), side_of.append(np.zeros(n))
+        else:
+            dist, near = ndimage.distance_transform_edt(~named, return_indices=True)
+            touching.append(np.array([ndimage.binary_dilation(parts == k + 1, EIGHT)[named].any() for k in range(n)], float))
+            named_m.append(np.array([min(dist[parts == k + 1].min() * CELL_M, NAMED_FAR_M) for k in range(n)]))
+            rows = []
+            for c in centres:
+                x = near[:, c[0], c[1]]  # the named cell nearest the instance, and the floor cell facing it
+                d = x - floor_to[:, x[0], x[1]]
+                o = c - x
+                rows.append(sign * np.clip((o[0] * d[1] - o[1] * d[0]) / (np.hypot(*d) + 1e-6) * CELL_M, -3, 3))
+            side_of.append(np.array(rows))
+        side_among.append(sign * (left_m - left_m.mean()))
+    far = float(bool(FAR.search(texts[0].lower()))) - float(bool(NEAR.search(texts[0].lower())))
+    opening = texts[0].lower()[:40]
+    turn = TURN.search(opening)
+    turn_sign = 0.0 if turn is None else (1.0 if turn.group(1) == "left" else -1.0)
+    behind = float(bool(BEHIND.search(opening)))
+    return np.stack(touching + named_m + side_of + side_among
+                    + [far * (walk_m - walk_m.mean()), behind * -ahead_cos, turn_sign * left_sin], 1)
 
 
 class InstanceRankerModel(ModelMixin, ConfigMixin):
@@ -144,6 +200,7 @@ class InstanceRanker:
         """(n,) the ranker's probability for each of the goal's instances (``goal_instances``: ``parts``
         labelled 1..n), seen from the request's agent cell and heading."""
         f = candidate_features(request, goal_type, parts, n, step_text, next_text, self.model.config.radius_cells)
+        f = f[:, : self.model.config.feature_dim]
         with torch.no_grad():
             scores = self.model(torch.from_numpy(f)[None], torch.ones(1, n, dtype=torch.bool),
                                 torch.from_numpy(self.text_vector(step_text, next_text))[None])
