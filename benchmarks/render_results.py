@@ -136,6 +136,10 @@ ALFRED_CHOSEN = {
     "PIP + instance ranker": "PIP's, and the ranker (of two trained on the train split without the holdout floor "
                              "plans) and its confidence (0.5 to 0.9) on the mean full-observability SR of holdout "
                              "t60 and valid_seen t20; checked there under partial observability before valid_unseen",
+    "PIP + instance ranker, relations": "PIP's; the relation features and the ranker (two recipes) and confidence "
+                                        "(0.6 to 0.8) on the mean full-observability SR of the multi-instance "
+                                        "episodes of holdout t60 and valid_seen t20; checked there under partial "
+                                        "observability before valid_unseen",
     "expert": "nothing",
 }
 
@@ -149,7 +153,8 @@ def _search_cells(r: dict) -> str:
 
 def alfred_table() -> list[str]:
     out = []
-    order = ["FILM (FMM, exact)", "FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP + instance ranker", "PIP - g",
+    order = ["FILM (FMM, exact)", "FMM (FILM's exploration)", "FMM + frontier", "PIP", "PIP + instance ranker",
+             "PIP + instance ranker, relations", "PIP - g",
              "expert"]
     files = sorted(RESULTS.glob("table1-alfred-t*.json"), key=lambda p: int(p.stem.rsplit("-t", 1)[1])
                    if p.stem.rsplit("-t", 1)[1].isdigit() else 10**9)

@@ -127,3 +127,48 @@ def test_ranker_training_learns_writes_whole_and_never_overwrites(tmp_path):
         main(["--out", str(out), "--alfred-root", str(DATA), "--epochs", "1"])
     with pytest.raises(ValueError, match="not an instance ranker"):
         InstanceRanker.load(str(tmp_path))
+
+
+def _counter_row(heading):
+    """A wall row with a sink and an apple either side of it, the agent on the floor facing the sink."""
+    labels = np.zeros((12, 16), np.int64)
+    labels[:4] = 1
+    labels[3, 9] = labels[3, 3] = 4  # one apple touches the sink, one stands 1.25 m from it
+    labels[3, 8] = 6
+    return PlanRequest(labels=labels, label_names=NAMES, passable=labels == 0, agent=(4, 8), instruction="",
+                       heading=heading)
+
+
+@pytest.mark.parametrize("heading", [270, 90])
+def test_relation_features_put_the_instance_on_the_side_the_words_name(heading):
+    from adapters.film.instance_ranker import side_sign
+
+    assert side_sign("the counter to the left of the sink") == 1 and side_sign("the far right cabinet") == -1
+    assert side_sign("turn left and walk to the sink") == 0  # a turn is not a side
+    request = _counter_row(heading)
+    parts, n = _parts(request)
+    col = {name: i for i, name in enumerate(FEATURES)}
+    left = candidate_features(request, "Apple", parts, n, "Go to the apple left of the sink.", "", radius_cells=1)
+    right = candidate_features(request, "Apple", parts, n, "Go to the apple right of the sink.", "", radius_cells=1)
+    touching = int(parts[3, 9]) - 1
+    far = 1 - touching
+    assert left[touching, col["touching_step"]] == 1 and left[far, col["touching_step"]] == 0
+    assert left[far, col["named_m_step"]] > left[touching, col["named_m_step"]]
+    assert left[touching, col["named_m_next"]] == 6.0  # the next step names nothing
+    # for a viewer facing the sink the two apples stand on opposite sides, whatever way the agent faces
+    facing = candidate_features(_counter_row(270), "Apple", parts, n, "", "", radius_cells=1)
+    side = np.sign(facing[:, col["left_m"]])  # the agent stands where a viewer of the sink does
+    assert side[touching] == -side[far] != 0
+    assert np.sign(left[:, col["side_of_named_step"]]).tolist() == side.tolist()
+    assert np.sign(right[:, col["side_of_named_step"]]).tolist() == (-side).tolist()
+    assert left[:, col["side_of_named_next"]].tolist() == [0.0, 0.0]
+
+
+def test_the_shipped_rankers_read_their_own_features():
+    request = _request()
+    parts, n = _parts(request)
+    for spec, width in (("builtin:alfred-train", 15), ("builtin:alfred-relations", len(FEATURES))):
+        ranker = InstanceRanker.load(spec)
+        assert ranker.model.config.feature_dim == width
+        p = ranker.probabilities(request, "Apple", parts, n, "Walk to the sink.", "Pick up the apple.")
+        assert p.shape == (2,) and p.sum() == pytest.approx(1.0)

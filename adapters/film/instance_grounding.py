@@ -16,11 +16,11 @@ import re
 import numpy as np
 from scipy import ndimage
 
+from adapters.film.arrival import EIGHT_CONNECTED
 from adapters.film.conventions import humanize
 from adapters.film.room_prior import NOT_OBJECTS
 from film_pip.types import PlanRequest
 
-EIGHT = np.ones((3, 3), bool)
 GENERIC = {"top", "basin"}  # "counter top" is "the counter", "sink basin" is "the sink"
 
 
@@ -43,7 +43,7 @@ def named_instances(request: PlanRequest, goal_type: str, text: str, radius_cell
     if goal_name not in names:
         return None
     goal = request.labels == names.index(goal_name)
-    parts, n = ndimage.label(goal, structure=EIGHT)
+    parts, n = ndimage.label(goal, structure=EIGHT_CONNECTED)
     if n < 2:
         return None
     words = text_words(text) - set(goal_name.split())

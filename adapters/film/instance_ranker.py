@@ -6,8 +6,12 @@ several apples, and counting the types the words name beside each instance
 describe the walk from where the agent stands ("turn left and go to the counter by the sink"), so the
 ranker reads each instance where the agent sees it: ahead or aside, how far to walk, how many named types
 stand within 1 m of it, beside the step's and the next step's sentence embeddings (the frozen text encoder
-PIP reads, MiniLM). A two-layer MLP scores each instance; a softmax over the instances on the map gives
-the probability that it is the one.
+PIP reads, MiniLM). Relations the words state are features too (``relation_features``): a named type
+touching the instance (the receptacle it stands in), how far the nearest named one is, on which side of
+it the instance stands for someone facing it ("the counter left of the sink"), and the instance's side and
+walk among the others ("the far right cabinet"). A two-layer MLP scores each instance; a softmax over the
+instances on the map gives the probability that it is the one. A ranker reads the first
+``feature_dim`` features, so one trained before the relations (``builtin:alfred-train``) still loads.
 
 The FILM slot asks it where a plan ends with several instances of the goal type on the map
 (``ArrivalConfig.instance_ranker``): when the ranker's top probability reaches ``ranker_confidence``, its
@@ -29,10 +33,10 @@ from diffusers.models.modeling_utils import ModelMixin
 from scipy import ndimage
 from torch import nn
 
-from adapters.film.arrival import CELL_M, Instance, fine_centre
+from adapters.film.arrival import CELL_M, EIGHT_CONNECTED, Instance, fine_centre
 from adapters.film.conventions import humanize
 from adapters.film.geometry import FILM_CELLS
-from adapters.film.instance_grounding import EIGHT, is_named, text_words
+from adapters.film.instance_grounding import is_named, text_words
 from adapters.film.room_prior import NOT_OBJECTS
 from film_pip.grid import bfs_distances
 from film_pip.types import PlanRequest
@@ -58,7 +62,7 @@ def goal_instances(goal_fine: np.ndarray) -> tuple[np.ndarray, int]:
     """The instances of FILM's 5 cm goal map (``planner_inputs["goal"]``) on the 25 cm canvas: its
     connected parts (8-neighbour) pooled x5, labelled 1..n, and n. The FILM slot's last leg
     (``weighted_instances``) sees the same parts."""
-    return ndimage.label(pool_max(np.asarray(goal_fine) > 0.5, FILM_CELLS), structure=EIGHT)
+    return ndimage.label(pool_max(np.asarray(goal_fine) > 0.5, FILM_CELLS), structure=EIGHT_CONNECTED)
 
 
 def candidate_features(request: PlanRequest, goal_type: str, parts: np.ndarray, n: int, step_text: str,
@@ -84,7 +88,7 @@ def candidate_features(request: PlanRequest, goal_type: str, parts: np.ndarray, 
         ahead = (dc * np.cos(heading) + dr * np.sin(heading)) * CELL_M
         left = (dr * np.cos(heading) - dc * np.sin(heading)) * CELL_M
         distance = float(np.hypot(ahead, left))
-        ring = ndimage.binary_dilation(mask, EIGHT) & ~mask
+        ring = ndimage.binary_dilation(mask, EIGHT_CONNECTED) & ~mask
         walk_m = float(walk[ring].min()) * CELL_M if ring.any() else np.inf
         types_near = [k for k in others if near[k][mask].any()]
         named = [sum(is_named(names[k], words) for k in types_near) for words in word_sets]
@@ -105,14 +109,16 @@ def side_sign(text: str) -> float:
 
 
 def relation_features(request: PlanRequest, goal: str, parts: np.ndarray, n: int, texts: tuple[str, str],
-                      left_m: np.ndarray, walk_m: np.ndarray, ahead_cos: np.ndarray, left_sin: np.ndarray) -> np.ndarray:
+                      left_m: np.ndarray, walk_m: np.ndarray, ahead_cos: np.ndarray,
+                      left_sin: np.ndarray) -> np.ndarray:
     """(n, 11): for each sentence, whether a named type touches the instance and how far the nearest one
     is; on which side of that one the instance stands for a viewer facing it from the floor (signed by
     the side the sentence names); the instance's side and walk among the instances (signed by the
     sentence's side and far/near words); and, from the step's opening, behind and the side it turns to."""
     names, labels = request.label_names, request.labels
     floor_to = ndimage.distance_transform_edt(~request.passable, return_distances=False, return_indices=True)
-    centres = [np.round(np.argwhere(parts == k + 1).mean(0)).astype(int) for k in range(n)]
+    masks = [parts == k + 1 for k in range(n)]
+    centres = [np.round(np.argwhere(m).mean(0)).astype(int) for m in masks]
     touching, named_m, side_of, side_among = [], [], [], []
     for text in texts:
         words = text_words(text) - set(goal.split())
@@ -120,11 +126,13 @@ def relation_features(request: PlanRequest, goal: str, parts: np.ndarray, n: int
                                  and is_named(names[k], words)])
         sign = side_sign(text)
         if not named.any():
-            touching.append(np.zeros(n)), named_m.append(np.full(n, NAMED_FAR_M)), side_of.append(np.zeros(n))
+            touching.append(np.zeros(n))
+            named_m.append(np.full(n, NAMED_FAR_M))
+            side_of.append(np.zeros(n))
         else:
             dist, near = ndimage.distance_transform_edt(~named, return_indices=True)
-            touching.append(np.array([ndimage.binary_dilation(parts == k + 1, EIGHT)[named].any() for k in range(n)], float))
-            named_m.append(np.array([min(dist[parts == k + 1].min() * CELL_M, NAMED_FAR_M) for k in range(n)]))
+            touching.append(np.array([ndimage.binary_dilation(m, EIGHT_CONNECTED)[named].any() for m in masks], float))
+            named_m.append(np.array([min(dist[m].min() * CELL_M, NAMED_FAR_M) for m in masks]))
             rows = []
             for c in centres:
                 x = near[:, c[0], c[1]]  # the named cell nearest the instance, and the floor cell facing it
