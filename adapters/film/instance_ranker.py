@@ -17,7 +17,7 @@ The FILM slot asks it where a plan ends with several instances of the goal type 
 (``ArrivalConfig.instance_ranker``): when the ranker's top probability reaches ``ranker_confidence``, its
 instance becomes the one psi walks to and PIP's own choices become the hedged others; below that, PIP's
 goal channel chooses as before. ``adapters/alfred/ranker_training.py`` trains it; ``builtin:alfred-train``
-is the shipped one.
+(15 features) and ``builtin:alfred-relations`` (all of them) are shipped.
 """
 
 from __future__ import annotations
@@ -80,9 +80,9 @@ def candidate_features(request: PlanRequest, goal_type: str, parts: np.ndarray, 
     near = {k: ndimage.binary_dilation(labels == k, np.ones((size, size), bool)) for k in others}
     word_sets = [text_words(t) - set(goal.split()) for t in (step_text, next_text)]
     heading = np.radians(request.heading or 0)
+    masks = [parts == k + 1 for k in range(n)]
     rows = []
-    for part in range(1, n + 1):
-        mask = parts == part
+    for mask in masks:
         rr, cc = np.nonzero(mask)
         dr, dc = rr.mean() - request.agent[0], cc.mean() - request.agent[1]
         ahead = (dc * np.cos(heading) + dr * np.sin(heading)) * CELL_M
@@ -97,7 +97,9 @@ def candidate_features(request: PlanRequest, goal_type: str, parts: np.ndarray, 
     f = np.asarray(rows, np.float64)
     relative = np.stack([f[:, 5] - f[:, 5].min(), (np.argsort(np.argsort(f[:, 5], kind="stable")) == 0),
                          f[:, 8] - f[:, 8].max(), f[:, 9] - f[:, 9].max(), np.full(n, np.log(n))], 1)
-    relations = relation_features(request, goal, parts, n, (step_text, next_text), f[:, 1], f[:, 5], f[:, 3], f[:, 4])
+    named = [np.isin(labels, [k for k in others if is_named(names[k], words)]) for words in word_sets]
+    relations = relation_features(request.passable, masks, named, (step_text, next_text), f[:, 1], f[:, 5], f[:, 3],
+                                  f[:, 4])
     return np.concatenate([f, relative, relations], 1).astype(np.float32)
 
 
@@ -108,30 +110,27 @@ def side_sign(text: str) -> float:
     return float(np.sign(sides.count("left") - sides.count("right")))
 
 
-def relation_features(request: PlanRequest, goal: str, parts: np.ndarray, n: int, texts: tuple[str, str],
-                      left_m: np.ndarray, walk_m: np.ndarray, ahead_cos: np.ndarray,
+def relation_features(passable: np.ndarray, masks: list[np.ndarray], named: list[np.ndarray],
+                      texts: tuple[str, str], left_m: np.ndarray, walk_m: np.ndarray, ahead_cos: np.ndarray,
                       left_sin: np.ndarray) -> np.ndarray:
-    """(n, 11): for each sentence, whether a named type touches the instance and how far the nearest one
+    """(n, 11) for the instances' ``masks``, given the cells of the types each of ``texts`` names
+    (``named``): for each sentence, whether a named type touches the instance and how far the nearest one
     is; on which side of that one the instance stands for a viewer facing it from the floor (signed by
     the side the sentence names); the instance's side and walk among the instances (signed by the
     sentence's side and far/near words); and, from the step's opening, behind and the side it turns to."""
-    names, labels = request.label_names, request.labels
-    floor_to = ndimage.distance_transform_edt(~request.passable, return_distances=False, return_indices=True)
-    masks = [parts == k + 1 for k in range(n)]
+    n = len(masks)
+    floor_to = ndimage.distance_transform_edt(~passable, return_distances=False, return_indices=True)
     centres = [np.round(np.argwhere(m).mean(0)).astype(int) for m in masks]
     touching, named_m, side_of, side_among = [], [], [], []
-    for text in texts:
-        words = text_words(text) - set(goal.split())
-        named = np.isin(labels, [k for k in np.unique(labels) if names[k] != goal and names[k] not in NOT_OBJECTS
-                                 and is_named(names[k], words)])
+    for text, cells in zip(texts, named):
         sign = side_sign(text)
-        if not named.any():
+        if not cells.any():
             touching.append(np.zeros(n))
             named_m.append(np.full(n, NAMED_FAR_M))
             side_of.append(np.zeros(n))
         else:
-            dist, near = ndimage.distance_transform_edt(~named, return_indices=True)
-            touching.append(np.array([ndimage.binary_dilation(m, EIGHT_CONNECTED)[named].any() for m in masks], float))
+            dist, near = ndimage.distance_transform_edt(~cells, return_indices=True)
+            touching.append(np.array([ndimage.binary_dilation(m, EIGHT_CONNECTED)[cells].any() for m in masks], float))
             named_m.append(np.array([min(dist[m].min() * CELL_M, NAMED_FAR_M) for m in masks]))
             rows = []
             for c in centres:
@@ -141,8 +140,9 @@ def relation_features(request: PlanRequest, goal: str, parts: np.ndarray, n: int
                 rows.append(sign * np.clip((o[0] * d[1] - o[1] * d[0]) / (np.hypot(*d) + 1e-6) * CELL_M, -3, 3))
             side_of.append(np.array(rows))
         side_among.append(sign * (left_m - left_m.mean()))
-    far = float(bool(FAR.search(texts[0].lower()))) - float(bool(NEAR.search(texts[0].lower())))
-    opening = texts[0].lower()[:40]
+    step = texts[0].lower()
+    far = float(bool(FAR.search(step))) - float(bool(NEAR.search(step)))
+    opening = step[:40]
     turn = TURN.search(opening)
     turn_sign = 0.0 if turn is None else (1.0 if turn.group(1) == "left" else -1.0)
     behind = float(bool(BEHIND.search(opening)))
